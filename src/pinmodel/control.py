@@ -34,9 +34,11 @@ Conventions:
 
 from __future__ import annotations
 
+import bisect
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -54,10 +56,13 @@ __all__ = [
     "Controller",
     "Encoder",
     "Feedforward",
+    "Gains",
     "PDGravity",
+    "TabulatedFeedforward",
     "VelocityEstimator",
     "gravity_feedforward",
     "inverse_dynamics_feedforward",
+    "pole_placement",
     "with_payload",
 ]
 
@@ -67,6 +72,7 @@ Feedforward = Callable[
 ]
 """A feed-forward torque with the controller's signature: ``ff(t, q, qd, q_d, qd_d, qdd_d)``."""
 ANTI_WINDUP = ("clamp", "back_calculation", "none")
+LAWS = ("pid", "pd", "computed-torque")
 _TWO_PI = 2.0 * math.pi
 
 
@@ -130,7 +136,7 @@ def _period(dt: Any, name: str = "dt") -> float:
     return value
 
 
-def _robot(robot: Any) -> Robot:
+def _robot(robot: Any) -> Any:
     if not isinstance(robot, Robot) and not getattr(robot, "closed_chain", False):
         raise InputError(f"robot must be a pinmodel Robot or Delta; got {type(robot).__name__}")
     if robot.kinematic_only:
@@ -343,7 +349,7 @@ class _ModelBasedPD(Controller):
     _units: tuple[str, str] = ("", "")
 
     def __init__(
-        self, robot: Robot, Kp: ArrayLike, Kd: ArrayLike, *, dt: float | None = None
+        self, robot: Any, Kp: ArrayLike, Kd: ArrayLike, *, dt: float | None = None
     ) -> None:
         robot = _robot(robot)
         super().__init__(robot.n, dt)
@@ -374,7 +380,7 @@ class PDGravity(_ModelBasedPD):
     _units = (" [N m/rad]", " [N m s/rad]")
 
     def __init__(
-        self, robot: Robot, Kp: ArrayLike, Kd: ArrayLike, *, dt: float | None = None
+        self, robot: Any, Kp: ArrayLike, Kd: ArrayLike, *, dt: float | None = None
     ) -> None:
         super().__init__(robot, Kp, Kd, dt=dt)
         self._g = self.robot.g
@@ -419,7 +425,7 @@ class ComputedTorque(_ModelBasedPD):
     _units = (" [1/s^2]", " [1/s]")
 
     def __init__(
-        self, robot: Robot, Kp: ArrayLike, Kd: ArrayLike, *, dt: float | None = None
+        self, robot: Any, Kp: ArrayLike, Kd: ArrayLike, *, dt: float | None = None
     ) -> None:
         super().__init__(robot, Kp, Kd, dt=dt)
         self._rnea = self.robot.inverse_dynamics
@@ -442,7 +448,7 @@ class ComputedTorque(_ModelBasedPD):
         return f"ComputedTorque({self.robot.name!r}, n={self.n})"
 
 
-def gravity_feedforward(robot: Robot, *, desired: bool = False) -> Feedforward:
+def gravity_feedforward(robot: Any, *, desired: bool = False) -> Feedforward:
     """Gravity compensation as a :class:`PID` feed-forward: g(q), or g(q_d) with ``desired``
     (computable off line along the reference)."""
     g = _robot(robot).g
@@ -451,17 +457,137 @@ def gravity_feedforward(robot: Robot, *, desired: bool = False) -> Feedforward:
     return lambda t, q, qd, q_d, qd_d, qdd_d: g(q)
 
 
-def inverse_dynamics_feedforward(robot: Robot) -> Feedforward:
+def inverse_dynamics_feedforward(robot: Any) -> Feedforward:
     """Computed torque feed-forward along the reference (book sec. 8.4), for :class:`PID`:
     tau_ff = B(q_d) qdd_d + n(q_d, qd_d), by RNEA on the controller's model."""
     rnea = _robot(robot).inverse_dynamics
     return lambda t, q, qd, q_d, qd_d, qdd_d: rnea(q_d, qd_d, qdd_d)
 
 
+# -- gains --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Gains:
+    """Diagonal gains of one control law, (n,) each, and the rule that gave them.
+
+    Attributes:
+        Kp, Ki, Kd: Proportional, integral and derivative gains (units of the law: [N m/rad],
+            [N m/(rad s)], [N m s/rad] for "pid" and "pd"; [1/s^2], 0, [1/s] for
+            "computed-torque").
+        law: "pid", "pd" or "computed-torque". bandwidth_hz: The closed-loop pole [Hz].
+        inertia: The joint inertias b_i the gains were placed with [kg m^2 or kg].
+    """
+
+    Kp: FloatArray
+    Ki: FloatArray
+    Kd: FloatArray
+    law: str
+    bandwidth_hz: float
+    inertia: FloatArray
+
+    def describe(self) -> str:
+        """One line: the rule and the gains."""
+        w = _TWO_PI * self.bandwidth_hz
+
+        def fmt(x: FloatArray) -> str:
+            return np.array2string(x, precision=4, separator=", ")
+
+        return (
+            f"{self.law} gains, every closed-loop pole at -2 pi {self.bandwidth_hz:g} Hz "
+            f"(-{w:.4g} rad/s): Kp {fmt(self.Kp)}, Ki {fmt(self.Ki)}, Kd {fmt(self.Kd)}"
+        )
+
+
+def pole_placement(
+    inertia: ArrayLike, bandwidth_hz: float, law: str = "pid", *, n: int | None = None
+) -> Gains:
+    """Gains that put every pole of each joint's loop at s = -omega, omega = 2 pi f.
+
+    Each joint is taken as a decoupled inertia b_i (the diagonal of B(q) at a configuration,
+    rotors included; book sec. 8.3: the independent-joint model with the coupling as a
+    disturbance), so the closed loop of a PID on b s^2 is
+
+        b s^3 + K_D s^2 + K_P s + K_I = b (s + omega)^3:  K_D = 3 b omega, K_P = 3 b omega^2,
+                                                          K_I = b omega^3;
+
+    a PD (with gravity compensation) gives b (s + omega)^2: K_D = 2 b omega, K_P = b omega^2
+    (critically damped); computed torque makes the loop qdd = y exactly, so
+    K_P = omega^2, K_D = 2 omega [1/s^2, 1/s], whatever b.
+
+    Args:
+        inertia: b_i > 0, scalar or (n,) [kg m^2 for a revolute joint, kg for a prismatic one].
+        bandwidth_hz: f > 0 [Hz]; keep it well below the control rate (f <= rate / 20 is a
+            common rule for a sampled loop).
+        law: "pid", "pd" or "computed-torque".
+        n: Number of joints, for a scalar inertia (default: the length of ``inertia``).
+    """
+    if law not in LAWS:
+        raise InputError(f"law must be one of {', '.join(LAWS)}; got {law!r}")
+    f = _period(bandwidth_hz, "bandwidth_hz")
+    b = _per_joint(inertia, "inertia", n, positive=True, unit=" [kg m^2]")
+    w = _TWO_PI * f
+    zero = np.zeros_like(b)
+    if law == "pid":
+        Kp, Ki, Kd = 3.0 * b * w * w, b * w**3, 3.0 * b * w
+    elif law == "pd":
+        Kp, Ki, Kd = b * w * w, zero, 2.0 * b * w
+    else:
+        Kp, Ki, Kd = np.full_like(b, w * w), zero, np.full_like(b, 2.0 * w)
+    for arr in (Kp, Ki, Kd):
+        arr.setflags(write=False)
+    return Gains(Kp, Ki, Kd, law, f, b)
+
+
+class TabulatedFeedforward:
+    """A feed-forward torque given by samples along the reference (the "a priori" torque of
+    the course notes: the model's inverse dynamics computed off line, in one batch), linearly
+    interpolated in time, held at the first or last sample outside the table.
+
+    Args:
+        t: Sample times, (N,), increasing [s].
+        tau: Torques at those times, (N, n) [N m or N].
+    """
+
+    def __init__(self, t: ArrayLike, tau: ArrayLike) -> None:
+        ts = np.array(t, dtype=np.float64)
+        table = np.array(tau, dtype=np.float64)
+        if ts.ndim != 1 or ts.shape[0] < 2 or not np.isfinite(ts).all():
+            raise InputError(f"t must be 2 or more finite times [s]; got shape {ts.shape}")
+        if not (np.diff(ts) > 0).all():
+            raise InputError("t must be increasing")
+        if table.ndim != 2 or table.shape[0] != ts.shape[0] or not np.isfinite(table).all():
+            raise InputError(
+                f"tau must be finite, shape ({ts.shape[0]}, n) to match t; got {table.shape}"
+            )
+        self.t, self.tau, self.n = ts, table, table.shape[1]
+        self._t_list = ts.tolist()
+
+    def __call__(
+        self,
+        t: float,
+        q: FloatArray,
+        qd: FloatArray,
+        q_d: FloatArray,
+        qd_d: FloatArray,
+        qdd_d: FloatArray,
+    ) -> FloatArray:
+        times = self._t_list
+        if t <= times[0]:
+            return self.tau[0].copy()
+        if t >= times[-1]:
+            return self.tau[-1].copy()
+        k = bisect.bisect_right(times, t) - 1
+        w = (t - times[k]) / (times[k + 1] - times[k])
+        x0 = self.tau[k]
+        return np.asarray(x0 + w * (self.tau[k + 1] - x0), dtype=np.float64)
+
+    def __repr__(self) -> str:
+        return f"TabulatedFeedforward({self.t.shape[0]} samples, n={self.n})"
+
+
 # -- model != plant -----------------------------------------------------------------------------
 def with_payload(
-    robot: Robot, mass: float, com: ArrayLike | None = None, *, frame: str | None = None
-) -> Robot:
+    robot: Any, mass: float, com: ArrayLike | None = None, *, frame: str | None = None
+) -> Any:
     """A copy of ``robot`` carrying an extra point mass (a payload), e.g. for a plant that
     differs from the controller's model.
 
@@ -495,8 +621,14 @@ def with_payload(
             raise InputError(f"com must be 3 numbers [m]; got {com!r}") from None
         if c.shape != (3,) or not np.isfinite(c).all():
             raise InputError(f"com must be 3 finite numbers [m]; got {com!r}")
+    if getattr(robot, "closed_chain", False):  # a Delta: the payload sits at the platform
+        if com is not None or frame is not None:
+            raise InputError(
+                "a Delta's payload is a point mass at the platform centre: no com/frame"
+            )
+        return robot.with_payload(m)
     if not isinstance(robot, Robot):
-        raise InputError(f"robot must be a pinmodel Robot; got {type(robot).__name__}")
+        raise InputError(f"robot must be a pinmodel Robot or Delta; got {type(robot).__name__}")
     fid = robot.frame_id(frame)  # NotFoundError lists the frames
     model = pin.Model(robot.model)
     placement = model.frames[fid].placement  # frame in its parent joint's frame

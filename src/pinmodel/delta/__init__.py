@@ -7,7 +7,8 @@ Modules: :mod:`~pinmodel.delta.params` (conventions, geometry and masses),
 :mod:`~pinmodel.delta.workspace`, :mod:`~pinmodel.delta.multibody` (the Pinocchio tree and its
 loops), :mod:`~pinmodel.delta.simplified` (Codourey's model), :mod:`~pinmodel.delta.io` (the
 ``[delta]`` file format), :mod:`~pinmodel.delta.plant` (simulation),
-:mod:`~pinmodel.delta.sizing` (the notes' sizing study).
+:mod:`~pinmodel.delta.sizing` (the notes' sizing study), :mod:`~pinmodel.delta.tracking` (the
+notes' control study: PID or computed torque with their encoders and DACs).
 """
 
 from pinmodel.delta.io import DeltaSpec, MotorRatings, load_delta_file, loads_delta

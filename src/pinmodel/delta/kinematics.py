@@ -176,18 +176,26 @@ def igm(geo: DeltaGeometry, p: object, branch: str = "out") -> FloatArray:
     return _out(np.asarray(res.theta.data), single)
 
 
+_NEXT, _PREV = [1, 2, 0], [2, 0, 1]
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Row-wise a x b of (N, 3) arrays (np.cross costs 3x more on small batches)."""
+    return np.asarray(a[:, _NEXT] * b[:, _PREV] - a[:, _PREV] * b[:, _NEXT], dtype=np.float64)
+
+
 def _sphere_intersection(
     centres: FloatArray, radius: float, root: str
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Points at distance ``radius`` from the three centres (N, 3, 3): (p, h2, area2)."""
     c1, c2, c3 = centres[:, 0], centres[:, 1], centres[:, 2]
     a, b = c2 - c1, c3 - c1
-    n = np.cross(a, b)
+    n = _cross(a, b)
     n2 = np.einsum("ni,ni->n", n, n)
     safe = np.where(n2 > 0, n2, 1.0)
     aa = np.einsum("ni,ni->n", a, a)[:, None]
     bb = np.einsum("ni,ni->n", b, b)[:, None]
-    o = c1 + (aa * np.cross(b, n) + bb * np.cross(n, a)) / (2.0 * safe[:, None])
+    o = c1 + (aa * _cross(b, n) + bb * _cross(n, a)) / (2.0 * safe[:, None])
     h2 = radius * radius - np.einsum("ni,ni->n", o - c1, o - c1)
     nhat = n / np.sqrt(safe)[:, None]
     nhat = np.where(nhat[:, 2:3] > 0, nhat, -nhat)  # pointing up
@@ -213,6 +221,11 @@ def dgm(geo: DeltaGeometry, theta: object, root: str = "lower") -> FloatArray:
     if root not in ("lower", "upper"):
         raise InputError(f"root must be 'lower' or 'upper'; got {root!r}")
     T, single = _batch(theta, "theta", "[rad]")
+    return _out(_dgm(geo, T, root, single), single)
+
+
+def _dgm(geo: DeltaGeometry, T: FloatArray, root: str, single: bool) -> FloatArray:
+    """:func:`dgm` of validated angles (N, 3); ``single`` only words the error."""
     centres = elbows(geo, T) - geo.platform_radius * geo.e
     p, h2, n2 = _sphere_intersection(centres, geo.forearm_length, root)
     scale = max(geo.arm_length, geo.forearm_length, geo.base_radius) ** 2
@@ -226,7 +239,7 @@ def dgm(geo: DeltaGeometry, theta: object, root: str = "lower") -> FloatArray:
         )
         where = "" if single else f"theta[{k}] = "
         raise AssemblyError(f"{where}{np.array2string(T[k], precision=6)} rad: {why}")
-    return _out(p, single)
+    return p
 
 
 def _jacobians(geo: DeltaGeometry, T: FloatArray, P: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -246,18 +259,24 @@ def jacobian(geo: DeltaGeometry, theta: object, p: object | None = None) -> Floa
     Raises:
         SingularityError: at a parallel singularity (det J_x = 0).
     """
-    from pinmodel.errors import SingularityError
 
     T, single = _batch(theta, "theta", "[rad]")
-    P = _batch(dgm(geo, T) if p is None else p, "p", "[m]")[0]
+    P = _dgm(geo, T, "lower", single) if p is None else _batch(p, "p", "[m]")[0]
     Jx, jq = _jacobians(geo, T, P)
-    det = np.linalg.det(Jx)
-    scale = (geo.forearm_length) ** 3
-    if (np.abs(det) < 1e-12 * scale).any():
-        k = int(np.flatnonzero(np.abs(det) < 1e-12 * scale)[0])
-        raise SingularityError(f"theta = {T[k]} rad is a parallel singularity (det J_x = 0)")
+    _regular(geo, T, Jx)
     J = np.asarray(np.linalg.solve(Jx, jq[:, :, None] * np.eye(3)), dtype=np.float64)
     return _out(J, single)
+
+
+def _regular(geo: DeltaGeometry, T: FloatArray, Jx: FloatArray) -> None:
+    """Raise SingularityError at the first parallel singularity (det J_x = 0) of the batch."""
+    from pinmodel.errors import SingularityError
+
+    det = np.linalg.det(Jx)
+    bad = np.abs(det) < 1e-12 * geo.forearm_length**3
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise SingularityError(f"theta = {T[k]} rad is a parallel singularity (det J_x = 0)")
 
 
 def platform_acceleration(
@@ -273,16 +292,16 @@ def platform_acceleration(
     TD = _batch(theta_d, "theta_d", "[rad/s]")[0]
     TDD = _batch(theta_dd, "theta_dd", "[rad/s^2]")[0]
     T, TD, TDD = np.broadcast_arrays(T, TD, TDD)
-    P = dgm(geo, T)
-    J = jacobian(geo, T, P).reshape(-1, 3, 3)
-    PD = np.einsum("nij,nj->ni", J, TD)
-    d = P[:, None, :] + geo.platform_radius * geo.e - elbows(geo, T)
+    P = _dgm(geo, T, "lower", single)
+    d, jq = _jacobians(geo, T, P)  # J_x pdot = J_q thetadot
+    _regular(geo, T, d)
     tang = _elbow_tangents(geo, T)
     curv = _elbow_curvatures(geo, T)
+    PD = np.asarray(np.linalg.solve(d, (jq * TD)[..., None])[..., 0], dtype=np.float64)
     dd = PD[:, None, :] - tang * TD[..., None]
-    rhs = np.einsum("nij,nij->ni", d, tang) * TDD
+    rhs = jq * TDD
     rhs += np.einsum("nij,nij->ni", d, curv) * TD**2 - np.einsum("nij,nij->ni", dd, dd)
-    PDD = np.linalg.solve(d, rhs[..., None])[..., 0]
+    PDD = np.asarray(np.linalg.solve(d, rhs[..., None])[..., 0], dtype=np.float64)
     return _out(P, single), _out(PD, single), _out(PDD, single)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 from typing import Any
@@ -110,12 +111,17 @@ class Delta:
     @classmethod
     def from_spec(cls, spec: DeltaSpec) -> Delta:
         """The Delta of a parsed file."""
-        g, m = spec.geometry, spec.masses
+        return cls._of(spec.geometry, spec.masses, spec.name, spec.source, spec.ratings)
+
+    @classmethod
+    def _of(
+        cls, g: DeltaGeometry, m: DeltaMasses, name: str, source: str, ratings: MotorRatings
+    ) -> Delta:
         kw = {f: getattr(m, f) for f in DeltaMasses.__dataclass_fields__}
         return cls(
             g.base_radius, g.platform_radius, g.arm_length, g.forearm_length,
             azimuths=g.azimuths, forearm_spacing=g.forearm_spacing, theta_limits=g.theta_limits,
-            name=spec.name, source=spec.source, ratings=spec.ratings, **kw,
+            name=name, source=source, ratings=ratings, **kw,
         )  # fmt: skip
 
     @classmethod
@@ -368,6 +374,14 @@ class Delta:
         q, v, _ = mb.tree_state(T, TD, np.zeros_like(T))
         kinetic, potential = mb.energy(q, v)
         return (kinetic[0], potential[0]) if single else (kinetic, potential)
+
+    def with_payload(self, payload: float) -> Delta:
+        """A copy of this Delta whose platform carries ``payload`` [kg] more (a point mass at
+        its centre): a controller's model of the loaded robot."""
+        m = _payload(payload)
+        masses = dataclasses.replace(self.masses, platform_mass=self.masses.platform_mass + m)
+        source = f"{self.source or self.name} with a {m:g} kg payload"
+        return self._of(self.geometry, masses, self.name, source, self.ratings)
 
     def plant(self, payload: float = 0.0, *, baumgarte: tuple[float, float] = (400.0, 40.0)) -> Any:
         """The closed-chain plant :func:`pinmodel.simulate.simulate` integrates: the tree's
