@@ -17,6 +17,7 @@ import pinocchio as pin
 
 from pinmodel import control, trajectory
 from pinmodel.delta import Delta, sizing
+from pinmodel.delta.tracking import tracking_study
 from pinmodel.simulate import simulate
 
 
@@ -82,6 +83,17 @@ def main() -> None:
         simulate(d.plant(payload=1.0), duration=10.0, dt=1e-3, trajectory=ref, controller=ctrl)
 
     print(f"10 s PID simulation    {best(run, 3):8.3f} s   (RK4, dt = 1 ms; target 2 s)")
+    z = np.zeros(3)
+    t_one = best(lambda: d.inverse_dynamics(th0, z, z))
+    print(
+        f"one-sample ID          {t_one * 1e6:8.1f} us/call (NumPy overhead of a batch of 1: "
+        f"tabulate an a-priori torque, control.TabulatedFeedforward, rather than call it per step)"
+    )
+    t_study = best(lambda: tracking_study(d, cycle, cycles=2), 1)
+    print(
+        f"notes' control study   {t_study:8.2f} s   (PID, 1 and 0 kg x exact + 3 sensor cases, "
+        f"2 cycles each)"
+    )
 
 
 if __name__ == "__main__":

@@ -226,7 +226,9 @@ class Delta:
     @property
     def multibody(self) -> Any:
         """The Pinocchio closed-chain model (:class:`~pinmodel.delta.multibody.DeltaMultibody`),
-        built on first use."""
+        built on first use and shared by this facade's dynamics calls: it carries the payload
+        of the last call (``set_payload`` it before using it directly, or use a
+        :meth:`plant`'s own model)."""
         if self._multibody is None:
             from pinmodel.delta.multibody import DeltaMultibody
 

@@ -154,6 +154,7 @@ class TrackingStudy:
             f"integration at {1 / self.dt:g} Hz",
             *(f"  {g.describe()}" for g in self.gains.values()),
             f"  DAC full scale {_fmt(self.full_scale)} N m at the arm; encoder {where}",
+            "  tau noise, e noise: the difference from the run with exact positions and torque",
         ]
         for cpr in sorted({r.counts_per_rev for r in self.runs if r.counts_per_rev}):
             lines.append(f"  {cpr:>9,} counts/rev: {self.resolution(cpr):.3g} rad at the arm")
@@ -161,11 +162,9 @@ class TrackingStudy:
             lines.append(f"  {bits:>9}-bit DAC: LSB {_fmt(self.lsb(bits))} N m at the arm")
         lines += [
             "controller       payload  sensors                          peak e   RMS e  "
-            "platform  peak tau  tau noise  e from   saturated",
+            "platform  peak tau  tau noise  e noise  saturated",
             "                 [kg]                                      [mrad]   [mrad]  "
-            "[mm]      [N m]     RMS [N m]  sensors  [ms]",
-            "                                                                             "
-            "                              [mrad]",
+            "[mm]      [N m]     [N m] RMS  [mrad]   [ms]",
         ]
         for r in self.runs:
             lines.append(
