@@ -168,3 +168,28 @@ def test_study_refuses_bad_settings(kw: dict, message: str) -> None:
     d = Delta.load("clavel_delta")
     with pytest.raises(InputError, match=message):
         tracking_study(d, **kw)
+
+
+def test_cli_computed_torque_with_the_payload_in_its_model(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from pinmodel.cli import main
+    from pinmodel.simulate import load_result
+
+    errors = []
+    for known in ("0", "0.5"):
+        out = tmp_path / f"known_{known}.npz"
+        code = main([
+            "simulate", "clavel_delta", "--duration", "1.0", "--controller", "computed-torque",
+            "--payload", "0.5", "--model-payload", known, "-o", str(out),
+        ])  # fmt: skip
+        assert code == 0, capsys.readouterr().err
+        res = load_result(out)
+        assert res.meta["payload"] == 0.5
+        errors.append(np.abs(res.error[-50:]).max())
+    # holding still: the unknown 0.5 kg leaves the PD part the steady error
+    # e = (K_P B_model)^-1 J^T m g (the model's B, without it); the known one none (the model
+    # is then the plant)
+    d = Delta.load("clavel_delta")
+    th = d.home()
+    steady = np.linalg.solve(d.B(th), d.J(th).T @ (-0.5 * d.gravity)) / 400.0
+    assert errors[0] == pytest.approx(np.abs(steady).max(), rel=0.05)
+    assert errors[1] < 1e-3 * errors[0]

@@ -288,8 +288,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             robot, kp if kp is not None else 1000.0, kd if kd is not None else 50.0
         )
     else:
-        if closed and args.model_payload:
-            raise PinmodelError("--model-payload is not available for a Delta yet")
         model = robot if not args.model_payload else control.with_payload(robot, args.model_payload)
         ctrl = control.ComputedTorque(
             model, kp if kp is not None else 400.0, kd if kd is not None else 40.0

@@ -214,12 +214,10 @@ class DeltaMultibody:
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         geo = self.geo
         N = T.shape[0]
-        LA, LB = geo.arm_length, geo.forearm_length
-        c, s = np.cos(T)[..., None], np.sin(T)[..., None]
-        z = np.array([0.0, 0.0, 1.0])
-        A = geo.base_radius * geo.e + LA * (c * geo.e - s * z)
-        dA = LA * (-s * geo.e - c * z)
-        d2A = LA * (-c * geo.e + s * z)
+        LB = geo.forearm_length
+        A = kin.elbows(geo, T)
+        dA = kin._elbow_tangents(geo, T)
+        d2A = kin._elbow_curvatures(geo, T)
         tdot = TD[..., None]
         Ad = dA * tdot
         Add = dA * TDD[..., None] + d2A * tdot**2
