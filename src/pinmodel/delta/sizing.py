@@ -8,22 +8,38 @@ takes T_l, a dwell at the place point (releasing), the unloaded return T_u, a dw
 point (gripping) until the period 1 / rate. A rest-to-rest timing law of duration T along a
 fixed path has its peak acceleration A* / T^2 (A* from the law's shape and the path), so each
 peak fixes its stroke time; the two strokes fit a cycle when T_l + T_u <= 1 / rate.
+
+:func:`size` gives the motor figures of the robot's own gear; :func:`gear_choice` compares
+ratios for a motor (its rotor inertia and ratings) and gives the RMS-optimal one.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from pinmodel.delta.io import MotorRatings
 from pinmodel.errors import InputError
 from pinmodel.trajectory._common import G_N, TIMING_KINDS
 from pinmodel.trajectory.cartesian import EllipsePath, TimingLaw
 from pinmodel.trajectory.sizing import _stroke_peak, torque_stats
 
-__all__ = ["DeltaCycle", "DeltaSizing", "LawFeasibility", "feasibility", "plan_cycle", "size"]
+__all__ = [
+    "DeltaCycle",
+    "DeltaSizing",
+    "GearChoice",
+    "GearOption",
+    "LawFeasibility",
+    "feasibility",
+    "gear_choice",
+    "plan_cycle",
+    "size",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -251,6 +267,20 @@ class DeltaSizing:
         return "\n".join(lines)
 
 
+def _cycle_torques(
+    delta: Any, cycle: DeltaCycle, payload: float, model: str = "multibody"
+) -> FloatArray:
+    """Arm-side torques (N, 3) [N m] along the cycle, the payload on where it is carried."""
+    L = cycle.loaded
+    args = (cycle.theta, cycle.theta_d, cycle.theta_dd)
+    tau = np.empty_like(cycle.theta)
+    for mask, m in ((L, payload), (~L, 0.0)):
+        if mask.any():
+            sub = tuple(a[mask] for a in args)
+            tau[mask] = delta.inverse_dynamics(sub[0], sub[1], sub[2], m, model=model)
+    return tau
+
+
 def size(delta: object, payload: float = 1.0, **cycle_options: object) -> DeltaSizing:
     """Plan the notes' cycle (:func:`plan_cycle` options) and size the motors for it."""
     from pinmodel.delta.model import Delta
@@ -258,14 +288,8 @@ def size(delta: object, payload: float = 1.0, **cycle_options: object) -> DeltaS
     if not isinstance(delta, Delta):
         raise InputError(f"delta must be a pinmodel Delta, got {type(delta).__name__}")
     cycle = plan_cycle(delta, **cycle_options)  # type: ignore[arg-type]
-    L = cycle.loaded
-    args = (cycle.theta, cycle.theta_d, cycle.theta_dd)
-    tau = np.empty_like(cycle.theta)
-    tau_s = np.empty_like(cycle.theta)
-    for mask, m in ((L, payload), (~L, 0.0)):
-        sub = tuple(a[mask] for a in args)
-        tau[mask] = delta.inverse_dynamics(sub[0], sub[1], sub[2], payload=m)
-        tau_s[mask] = delta.inverse_dynamics(sub[0], sub[1], sub[2], m, model="simplified")
+    tau = _cycle_torques(delta, cycle, payload)
+    tau_s = _cycle_torques(delta, cycle, payload, "simplified")
     stats = torque_stats(tau, cycle.t)
     diff = np.max(np.abs(tau_s - tau), axis=0) / np.max(np.abs(tau), axis=0) * 100.0
     masses = delta.masses
@@ -293,3 +317,146 @@ def size(delta: object, payload: float = 1.0, **cycle_options: object) -> DeltaS
         cycle, tau, tau_s, diff, stats.peak, stats.rms, speed, stats.peak / k, stats.rms / k,
         speed * k, reflected, load, ratio, verdicts,
     )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class GearOption:
+    """One gear ratio for a motor, on the cycle (motor side, ideal gear; per motor (3,)).
+
+    Attributes:
+        gear_ratio: k_r. motor_torque_peak, motor_torque_rms: [N m].
+        motor_speed_peak: [rad/s]. inertia_ratio: load inertia / k_r^2 I_m [-].
+        fits: Within every rating given (None: the motor has no ratings).
+        verdict: Which ratings it exceeds, or "ok".
+    """
+
+    gear_ratio: float
+    motor_torque_peak: FloatArray
+    motor_torque_rms: FloatArray
+    motor_speed_peak: FloatArray
+    inertia_ratio: FloatArray
+    fits: bool | None
+    verdict: str
+
+
+@dataclass(frozen=True)
+class GearChoice:
+    """Gear ratios compared for one motor on one cycle (:func:`gear_choice`).
+
+    Attributes:
+        rotor_inertia: I_m [kg m^2]. ratings: The motor's ratings.
+        options: One :class:`GearOption` per ratio, in the order given.
+        best: The option with the lowest RMS motor torque among those that fit the ratings
+            (all of them when the motor has no ratings); None when none fits.
+        rms_optimal_ratio: Per motor, the ratio that minimises the RMS motor torque,
+            k* = (int tau_L^2 dt / int theta_dd^2 dt)^(1/4) / sqrt(I_m), with tau_L the arm
+            torque without the rotor: tau_m = tau_L / k + k I_m theta_dd [N m].
+    """
+
+    rotor_inertia: float
+    ratings: MotorRatings
+    options: tuple[GearOption, ...]
+    best: GearOption | None
+    rms_optimal_ratio: FloatArray
+
+    def table(self) -> str:
+        """One row per ratio (the worst motor of each figure)."""
+        k_opt = ", ".join(f"{k:.4g}" for k in self.rms_optimal_ratio)
+        lines = [
+            f"rotor inertia {self.rotor_inertia:.4g} kg m^2; RMS-optimal ratio per motor: {k_opt}",
+            "  ratio  motor peak  motor RMS  motor speed  load/rotor  verdict",
+            "           [N m]       [N m]      [rpm]       inertia",
+        ]
+        for o in self.options:
+            mark = " <- best" if o is self.best else ""
+            lines.append(
+                f"  {o.gear_ratio:5.4g}  {o.motor_torque_peak.max():10.4g}  "
+                f"{o.motor_torque_rms.max():9.4g}  {o.motor_speed_peak.max() * 30 / math.pi:11.5g}"
+                f"  {o.inertia_ratio.min():10.3g}  {o.verdict}{mark}"
+            )
+        if self.best is None and self.ratings.peak_torque is not None:
+            lines.append("  no ratio fits this motor's ratings: choose a larger motor")
+        return "\n".join(lines)
+
+
+def gear_choice(
+    delta: object,
+    ratios: Sequence[float],
+    *,
+    rotor_inertia: float | None = None,
+    ratings: MotorRatings | None = None,
+    payload: float = 1.0,
+    cycle: DeltaCycle | None = None,
+    **cycle_options: object,
+) -> GearChoice:
+    """Compare gear ratios for a motor on the notes' cycle.
+
+    The arm torque without the rotor, tau_L (multibody model), is computed once; a rotor of
+    inertia I_m behind a gear k adds k^2 I_m theta_dd at the arm, so at the motor
+    tau_m = tau_L / k + k I_m theta_dd and omega_m = k theta_d (an ideal gear).
+
+    Args:
+        delta: The robot (its rotor inertia and ratings are the defaults).
+        ratios: Gear ratios k_r > 0 to compare.
+        rotor_inertia: The motor's I_m [kg m^2]; default the robot file's.
+        ratings: The motor's ratings; default the robot file's.
+        payload: The carried mass on the loaded stroke [kg].
+        cycle: The cycle; default :func:`plan_cycle` with ``cycle_options``.
+    """
+    from pinmodel.delta.model import Delta
+
+    if not isinstance(delta, Delta):
+        raise InputError(f"delta must be a pinmodel Delta, got {type(delta).__name__}")
+    try:
+        ks = [float(k) for k in ratios]
+    except (TypeError, ValueError):
+        raise InputError(f"ratios must be numbers, got {ratios!r}") from None
+    if not ks or not all(math.isfinite(k) and k > 0 for k in ks):
+        raise InputError(f"ratios must be one or more finite numbers > 0, got {ratios!r}")
+    I_m = delta.masses.rotor_inertia if rotor_inertia is None else rotor_inertia
+    if not (isinstance(I_m, (int, float)) and math.isfinite(I_m) and I_m > 0):
+        raise InputError(f"rotor_inertia must be a finite number > 0 [kg m^2], got {I_m!r}")
+    ratings = delta.ratings if ratings is None else ratings
+    if not isinstance(ratings, MotorRatings):
+        raise InputError(f"ratings must be a MotorRatings, got {type(ratings).__name__}")
+    if cycle is None:
+        cycle = plan_cycle(delta, **cycle_options)  # type: ignore[arg-type]
+    bare = delta._of(
+        delta.geometry, replace(delta.masses, rotor_inertia=0.0), delta.name, delta.source,
+        delta.ratings,
+    )  # fmt: skip
+    tau_L = _cycle_torques(bare, cycle, payload)
+    acc = cycle.theta_dd
+    B = bare.B(cycle.theta[:: max(1, len(cycle.t) // 100)])
+    load = np.max(np.diagonal(B, axis1=1, axis2=2), axis=0)
+    w = np.zeros(len(cycle.t))  # trapezoidal weights, as torque_stats integrates
+    dt = np.diff(cycle.t)
+    w[:-1] += 0.5 * dt
+    w[1:] += 0.5 * dt
+    k_opt = (np.sum(w[:, None] * tau_L**2, axis=0) / np.sum(w[:, None] * acc**2, axis=0)) ** 0.25
+    k_opt /= math.sqrt(I_m)
+    options = []
+    for k in ks:
+        tau_m = tau_L / k + k * I_m * acc
+        stats = torque_stats(tau_m, cycle.t)
+        speed = k * np.max(np.abs(cycle.theta_d), axis=0)
+        exceeded = [
+            label
+            for label, need, have in (
+                ("peak torque", stats.peak, ratings.peak_torque),
+                ("rated torque", stats.rms, ratings.rated_torque),
+                ("speed", speed, ratings.max_speed),
+            )
+            if have is not None and float(np.max(need)) > have
+        ]
+        rated = any(
+            x is not None for x in (ratings.peak_torque, ratings.rated_torque, ratings.max_speed)
+        )
+        fits = (not exceeded) if rated else None
+        verdict = "exceeds " + ", ".join(exceeded) if exceeded else ("ok" if rated else "-")
+        options.append(
+            GearOption(k, stats.peak, stats.rms, speed, load / (k * k * I_m), fits, verdict)
+        )
+    candidates = [o for o in options if o.fits is not False]
+    best = min(candidates, key=lambda o: float(o.motor_torque_rms.max())) if candidates else None
+    return GearChoice(float(I_m), ratings, tuple(options), best, k_opt)
