@@ -25,6 +25,7 @@ DELTA_TOLERANCES: dict[str, float] = {
     "KKT solve = constraintDynamics": 1e-8,
     "scenario 1 (IGM) = scenario 2 (Cartesian)": 1e-9,
     "simplified = multibody, massless forearms": 1e-9,
+    "parallelogram model = one-rod model": 1e-9,
     # central differences, step 1e-6: truncation ~1e-12 and rounding ~1e-10 times the scale
     "J = dp/dtheta (finite differences)": 1e-6,
     "g = dU/dtheta (finite differences)": 1e-6,
@@ -124,6 +125,18 @@ def check_delta(delta: Delta, samples: int = 100, seed: int = 0) -> CheckReport:
         light.inverse_dynamics(T, TD, TDD, model="multibody"),
     )
 
+    # the full parallelogram (two rods on spherical joints, six loops), from the geometry alone
+    from pinmodel.delta.parallelogram import ParallelogramModel
+
+    spacing = delta.geometry.forearm_spacing or 0.1 * delta.geometry.forearm_length
+    full, residual = ParallelogramModel(delta.geometry, delta.masses, spacing).actuator_torques(
+        T, TD, TDD
+    )
+    c = check("parallelogram model = one-rod model")
+    c.add(full, tau_nf)
+    c.note = f"passive equations balanced to {residual:.1e} N m" + (
+        "" if delta.geometry.forearm_spacing else f"; width {spacing:g} m assumed (none given)"
+    )
     report.seconds = time.perf_counter() - t0
     return report
 
