@@ -283,6 +283,39 @@ def test_close_ends_the_server(puma: Robot) -> None:
     assert _gone(pid)
 
 
+def test_a_failure_while_drawing_ends_the_server(
+    puma: Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The server started for the scene stops when drawing it fails (Ctrl-C included), while
+    the half-built viewer is still referenced (not by garbage collection)."""
+    half_built: list[Viewer] = []
+
+    def interrupted(self: Viewer, position: object = None) -> None:
+        half_built.append(self)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(Viewer, "set_camera", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        Viewer(puma)
+    (v,) = half_built
+    assert v.closed
+    assert _port_closed(v.port)
+    assert _gone(v.server_pid)
+
+
+def test_repr_camera_and_closed_viewer(puma: Robot) -> None:
+    with Viewer(puma) as v:
+        assert repr(v) == f"Viewer('puma560', {v.url})"
+        assert_close(v.set_camera([1.0, 2.0, 3.0]), [1.0, 2.0, 3.0], atol=0.0, what="camera")
+        with pytest.raises(ValueError, match=r"position must have shape \(3,\)"):
+            v.set_camera([[1.0, 2.0, 3.0]])
+    assert v.closed
+    assert repr(v) == "Viewer('puma560', closed)"
+    for call in (v.set_camera, v.clear, v.jupyter_cell, v.show_frames):
+        with pytest.raises(ViewerServerError, match="the viewer is closed"):
+            call()
+
+
 _PARENT = textwrap.dedent(
     """
     import json, sys, time

@@ -313,6 +313,42 @@ def test_unassemblable_theta_is_refused_before_any_server() -> None:
         v.display(drawn)
 
 
+def test_a_failure_while_drawing_ends_the_server(
+    rl5: Delta, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The server started for the scene stops when drawing it fails, while the half-built
+    viewer is still referenced (not by garbage collection)."""
+    half_built: list[DeltaViewer] = []
+
+    def broken(self: DeltaViewer) -> None:
+        half_built.append(self)
+        raise RuntimeError("drawing failed")
+
+    monkeypatch.setattr(DeltaViewer, "_draw_robot", broken)
+    with pytest.raises(RuntimeError, match="drawing failed"):
+        DeltaViewer(rl5)
+    (v,) = half_built
+    assert v.closed
+    pid = v.server_pid
+    deadline = time.monotonic() + 5
+    while psutil.pid_exists(pid) and time.monotonic() < deadline:
+        if psutil.Process(pid).status() == psutil.STATUS_ZOMBIE:
+            break
+        time.sleep(0.05)
+    assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+
+
+def test_repr_cell_and_closed_viewer(rl5: Delta) -> None:
+    with DeltaViewer(rl5) as v:
+        assert repr(v) == f"DeltaViewer('rl5_delta', {v.url})"
+        assert f'src="{v.url}"' in v.jupyter_cell(height=250).data
+    assert v.closed
+    assert repr(v) == "DeltaViewer('rl5_delta', closed)"
+    for call in (v.set_camera, v.clear, v.jupyter_cell, v.show_frames):
+        with pytest.raises(ViewerServerError, match="the viewer is closed"):
+            call()
+
+
 # -- the command line -----------------------------------------------------------------------
 def _run(path: Path, t: np.ndarray, q: np.ndarray) -> Path:
     z = np.zeros_like(q)

@@ -5,7 +5,8 @@ forearm on a universal joint at the elbow A_i (first axis parallel to the motor 
 axis perpendicular to it and to the rod), one slender rod of the forearm's mass standing for
 the parallelogram's two (the same kinetic energy: both rods keep the centre line's direction,
 and a slender rod has no inertia about its own axis: :mod:`pinmodel.delta.parallelogram`
-builds the two rods and checks it); the platform on a translation joint from the base. Three ``RigidConstraintModel(CONTACT_3D)`` close the loops at P_i = p + r e_i.
+builds the two rods and checks it); the platform on a translation joint from the base. Three
+``RigidConstraintModel(CONTACT_3D)`` close the loops at P_i = p + r e_i.
 
 Tree coordinates (nq = nv = 12, all Euclidean): per arm i the arm angle theta_i, then the
 universal angles (phi_i, gamma_i); then the platform position p. The forearm direction in the

@@ -149,7 +149,7 @@ def _finish(
     try:  # from the first line printed on, Ctrl-C is a normal way to stop
         print(f"pinmodel view: {name} at {viewer.url} (Ctrl-C to stop)", flush=True)
         if not args.no_browser:
-            from pinmodel.viewer._viewer import _has_display
+            from pinmodel.viewer._session import _has_display
 
             if _has_display():
                 import webbrowser

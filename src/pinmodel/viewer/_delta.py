@@ -25,33 +25,25 @@ with the Host-header check and the lifetime guarantees of
 
 from __future__ import annotations
 
-import contextlib
-import io
 import math
-import time
-import webbrowser
 from collections.abc import Sequence
 from pathlib import Path
-from types import TracebackType
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from pinmodel._files import atomic_output
 from pinmodel._inputs import as_array
-from pinmodel.errors import FileExistsPinmodelError, InputError, NotFoundError, PinmodelError
-from pinmodel.viewer._process import ServerProcess, ViewerServerError
-from pinmodel.viewer._viewer import _TIMEOUT_MS, _has_display, _label, _meshcat
+from pinmodel.errors import InputError, NotFoundError, PinmodelError
+from pinmodel.viewer._process import ViewerServerError
+from pinmodel.viewer._session import _OVERLAY, _ROBOT_NODE, FloatArray, _Session
+from pinmodel.viewer._viewer import _meshcat
 
 if TYPE_CHECKING:
     from pinmodel.delta import Delta
 
 __all__ = ["DeltaViewer", "delta_transforms", "segment_transform"]
 
-FloatArray = NDArray[np.float64]
-_ROBOT_NODE = "robot"
-_OVERLAY = "pinmodel"
 _Z = np.array([0.0, 0.0, 1.0])
 _FRAME_NAMES = ("base", "motor1", "motor2", "motor3", "platform")
 
@@ -144,7 +136,7 @@ def delta_transforms(delta: Delta, theta: ArrayLike) -> dict[str, FloatArray]:
     return out
 
 
-class DeltaViewer:
+class DeltaViewer(_Session):
     """A rotary Delta robot (:class:`~pinmodel.delta.Delta`) in a meshcat scene, served to a
     browser on this machine (the server of :class:`~pinmodel.viewer.Viewer`: 127.0.0.1 by
     default, Host-header check, ends with :meth:`close`, at exit and when this process dies).
@@ -168,6 +160,9 @@ class DeltaViewer:
         ...     viewer.display([0.3, 0.1, 0.5])
     """
 
+    _Q_NAME: ClassVar[str] = "THETA"
+    _Q_UNIT: ClassVar[str] = " [rad]"
+
     def __init__(
         self,
         delta: Delta,
@@ -179,7 +174,6 @@ class DeltaViewer:
         allowed_hosts: Sequence[str] = (),
     ) -> None:
         meshcat = _meshcat()
-        import zmq
 
         self.delta = delta
         self._closed = True
@@ -192,85 +186,14 @@ class DeltaViewer:
         self._transforms(theta_arr)  # assembles, or AssemblyError before any server
         g = delta.geometry
         self._rod_names = ("rod1", "rod2") if g.forearm_spacing > 0 else ("rod",)
+        self._dof = 3
         self._frames: tuple[str, ...] = ()
-        self._server = ServerProcess(host, port, allowed_hosts=allowed_hosts)
-        self._closed = False
-        try:
-            with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL
-                self._vis = meshcat.Visualizer(zmq_url=self._server.zmq_url)
-            socket = self._vis.window.zmq_socket
-            socket.setsockopt(zmq.RCVTIMEO, _TIMEOUT_MS)
-            socket.setsockopt(zmq.SNDTIMEO, _TIMEOUT_MS)
-            socket.setsockopt(zmq.LINGER, 0)
-            self._draw_robot()
-            self._theta = theta_arr
-            self.display(theta_arr)
-            self.set_camera()
-        except BaseException:
-            self.close()
-            raise
-        self.url: str = self._server.url
-        """The page's address (``http://127.0.0.1:PORT/static/``)."""
-        if open_browser and _has_display():
-            webbrowser.open(self.url, new=2)
-
-    # -- server ---------------------------------------------------------------------------
-    @property
-    def port(self) -> int:
-        """The TCP port the server listens on."""
-        return self._server.port
-
-    @property
-    def host(self) -> str:
-        """The address the server listens on."""
-        return self._server.host
-
-    @property
-    def server_pid(self) -> int:
-        """Process id of the server (a child of this process)."""
-        return self._server.pid
-
-    @property
-    def closed(self) -> bool:
-        return self._closed
-
-    def close(self) -> None:
-        """Stop the server (idempotent)."""
-        if self._closed:
-            return
-        self._closed = True
-        vis = getattr(self, "_vis", None)
-        if vis is not None:
-            vis.window.zmq_socket.close(linger=0)
-        self._server.close()
-
-    def __enter__(self) -> DeltaViewer:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
+        self._theta = theta_arr
+        self._serve(meshcat, self._draw_robot, theta_arr, host, port, allowed_hosts, open_browser)
 
     def __repr__(self) -> str:
         state = "closed" if self._closed else self.url
         return f"DeltaViewer({self.delta.name!r}, {state})"
-
-    def _node(self, path: str) -> Any:
-        if self._closed:
-            raise ViewerServerError("the viewer is closed")
-        return self._vis[path]
-
-    def _send(self, fn: Any, *args: Any, **kwargs: Any) -> Any:
-        import zmq
-
-        try:
-            return fn(*args, **kwargs)
-        except zmq.ZMQError as exc:
-            raise ViewerServerError(f"the viewer server does not answer: {exc}") from None
 
     # -- geometry -------------------------------------------------------------------------
     def _sizes(self) -> dict[str, float]:
@@ -409,24 +332,16 @@ class DeltaViewer:
         Returns:
             The position used, shape (3,) [m].
         """
-        if position is None:
-            g = self.delta.geometry
-            T = self._transforms(self._theta)
-            points = [T[f"{_ROBOT_NODE}/arm{i + 1}"] @ [g.arm_length, 0, 0, 1] for i in range(3)]
-            points += [g.base_radius * g.e[i] for i in range(3)]
-            p = T[f"{_ROBOT_NODE}/platform"][:3, 3]
-            points += [p + g.platform_radius * g.e[i] for i in range(3)]
-            size = max(max(float(np.linalg.norm(np.asarray(x)[:3])) for x in points), 0.3)
-            direction = np.array([1.0, 0.8, 0.6])
-            pos = 2.2 * size * direction / np.linalg.norm(direction)
-        else:
-            pos = as_array(position, 3, "position", unit=" [m]")
-            if pos.ndim != 1:
-                raise InputError(f"position must have shape (3,), got {pos.shape}")
-        # meshcat's camera node is y-up (three.js): base (x, y, z) is (x, z, -y) there
-        node = self._node("/Cameras/default/rotated/<object>")
-        self._send(node.set_property, "position", [float(pos[0]), float(pos[2]), float(-pos[1])])
-        return pos
+        return super().set_camera(position)
+
+    def _extent(self) -> float:
+        g = self.delta.geometry
+        T = self._transforms(self._theta)
+        points = [T[f"{_ROBOT_NODE}/arm{i + 1}"] @ [g.arm_length, 0, 0, 1] for i in range(3)]
+        points += [g.base_radius * g.e[i] for i in range(3)]
+        p = T[f"{_ROBOT_NODE}/platform"][:3, 3]
+        points += [p + g.platform_radius * g.e[i] for i in range(3)]
+        return max(float(np.linalg.norm(np.asarray(x)[:3])) for x in points)
 
     # -- overlays -------------------------------------------------------------------------
     def show_frames(
@@ -460,17 +375,11 @@ class DeltaViewer:
         length = 0.4 * g.arm_length if scale is None else scale
         if not (math.isfinite(length) and length > 0):
             raise InputError(f"scale must be a positive length [m], got {scale!r}")
-        root = self._node(f"{_OVERLAY}/frames")
-        self._send(root.delete)
+        root = self._frames_root()
         self._frames = tuple(chosen)
         for name in chosen:
             node = root[name]
-            self._send(node["triad"].set_object, mg.triad(length))
-            if labels:
-                offset = np.eye(4)
-                offset[:3, 3] = (0.35 * length, 0.35 * length, 0.0)
-                self._send(node["label"].set_object, _label(name, 0.6 * length))
-                self._send(node["label"].set_transform, offset)
+            self._draw_triad(node, name, length, labels)
             if name.startswith("motor"):
                 i = int(name[-1]) - 1
                 T = np.eye(4)
@@ -499,17 +408,11 @@ class DeltaViewer:
         Raises:
             AssemblyError: the forearms cannot meet at some theta_k.
         """
-        import meshcat.geometry as mg
-
         T_arr = as_array(THETA, 3, "THETA", unit=" [rad]")
         if T_arr.ndim != 2 or T_arr.shape[0] < 2:
             raise InputError(f"THETA must have shape (N, 3) with N >= 2, got {T_arr.shape}")
         points = np.ascontiguousarray(self.delta.dgm(T_arr), dtype=np.float64)
-        line = mg.Line(
-            mg.PointsGeometry(points.T.astype(np.float32)),
-            mg.LineBasicMaterial(color=int(color), linewidth=2),
-        )
-        self._send(self._node(f"{_OVERLAY}/path").set_object, line)
+        self._draw_path(points, color)
         return points
 
     def show_ellipsoid(
@@ -536,15 +439,10 @@ class DeltaViewer:
         Raises:
             SingularityError: at a parallel singularity, or the force ellipsoid at a serial one.
         """
-        import meshcat.geometry as mg
-
         from pinmodel.diffkin import force_ellipsoid, velocity_ellipsoid
         from pinmodel.errors import SingularityError
 
-        if kind not in ("velocity", "force"):
-            raise InputError(f"kind must be 'velocity' or 'force', got {kind!r}")
-        if not (math.isfinite(scale) and scale > 0):
-            raise InputError(f"scale must be positive, got {scale!r}")
+        self._check_ellipsoid(kind, scale)
         theta_arr = self._check_theta(theta)
         J = self.delta.J(theta_arr)
         ellipsoid = (velocity_ellipsoid if kind == "velocity" else force_ellipsoid)(J, task=None)
@@ -554,14 +452,8 @@ class DeltaViewer:
                 f"{self.delta.name}: the force ellipsoid is unbounded at this theta (a serial "
                 "singularity)"
             )
-        T = np.eye(4)
-        T[:3, :3] = np.asarray(ellipsoid.axes) @ np.diag(np.maximum(scale * lengths, 1e-6))
-        T[:3, 3] = self.delta.dgm(theta_arr)
-        colour = color if color is not None else (0x3C78D8 if kind == "velocity" else 0xF08C1E)
-        node = self._node(f"{_OVERLAY}/ellipsoid")
-        material = mg.MeshLambertMaterial(color=int(colour), opacity=0.4, transparent=True)
-        self._send(node.set_object, mg.Sphere(1.0), material)
-        self._send(node.set_transform, T)
+        centre = self.delta.dgm(theta_arr)
+        T = self._draw_ellipsoid(ellipsoid.axes, lengths, centre, kind, scale, color)
         self.display(theta_arr)
         return T
 
@@ -572,19 +464,7 @@ class DeltaViewer:
 
     # -- motion ---------------------------------------------------------------------------
     def _trajectory(self, t: ArrayLike, THETA: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        t_arr = np.asarray(t, dtype=np.float64)
-        T_arr = as_array(THETA, 3, "THETA", unit=" [rad]")
-        if t_arr.ndim != 1 or t_arr.size < 1 or not np.isfinite(t_arr).all():
-            raise InputError(f"t must be a finite 1-D array of times [s], got shape {t_arr.shape}")
-        if T_arr.ndim != 2 or T_arr.shape[0] != t_arr.size:
-            raise InputError(
-                f"THETA must have shape ({t_arr.size}, 3) to match t, got {T_arr.shape}"
-            )
-        if np.any(np.diff(t_arr) <= 0):
-            k = int(np.argmax(np.diff(t_arr) <= 0))
-            raise InputError(
-                f"t must increase strictly; t[{k}] = {t_arr[k]} >= t[{k + 1}] = {t_arr[k + 1]}"
-            )
+        t_arr, T_arr = super()._trajectory(t, THETA)
         self.delta.dgm(T_arr)  # every sample assembles (AssemblyError names the first)
         return t_arr, T_arr
 
@@ -612,48 +492,15 @@ class DeltaViewer:
         Returns:
             The number of frames drawn.
         """
-        t_arr, T_arr = self._trajectory(t, THETA)
-        if not (math.isfinite(speed) and speed > 0):
-            raise InputError(f"speed must be positive, got {speed!r}")
-        if not (math.isfinite(rate) and rate > 0):
-            raise InputError(f"rate must be positive [Hz], got {rate!r}")
-        span = (t_arr[-1] - t_arr[0]) / speed
-        start = time.perf_counter()
-        drawn, last = 0, -1
-        while True:
-            elapsed = time.perf_counter() - start
-            if max_duration is not None and elapsed >= max_duration:
-                return drawn
-            if elapsed > span and not loop:
-                if last != t_arr.size - 1:
-                    self.display(T_arr[-1])
-                    drawn += 1
-                return drawn
-            phase = elapsed % span if (loop and span > 0) else min(elapsed, span)
-            k = int(np.searchsorted(t_arr, t_arr[0] + phase * speed, side="right")) - 1
-            k = min(max(k, 0), t_arr.size - 1)
-            if k != last:
-                self.display(T_arr[k])
-                drawn += 1
-                last = k
-            time.sleep(1.0 / rate)
+        return self._play(t, THETA, speed=speed, loop=loop, max_duration=max_duration, rate=rate)
 
-    def _animation(self, t: FloatArray, THETA: FloatArray, fps: float) -> Any:
-        import meshcat.animation as ma
-
-        times = np.arange(t[0], t[-1], 1.0 / fps) if t[-1] > t[0] else t[:1]
-        times = np.append(times, t[-1]) if times[-1] < t[-1] else times
-        resampled = np.stack([np.interp(times, t, THETA[:, j]) for j in range(3)], axis=1)
-        frames = [self._transforms(theta) for theta in resampled]  # all assemble, or raise
-        animation = ma.Animation(default_framerate=fps)
-        for i, transforms in enumerate(frames):
-            with animation.at_frame(self._vis, i) as frame:
-                for path, T in transforms.items():
-                    frame[path].set_transform(T)
-                if "platform" in self._frames:
-                    platform = transforms[f"{_ROBOT_NODE}/platform"]
-                    frame[f"{_OVERLAY}/frames/platform"].set_transform(platform)
-        return animation
+    def _draw_frame(self, frame: Any, theta: FloatArray) -> None:
+        transforms = self._transforms(theta)
+        for path, T in transforms.items():
+            frame[path].set_transform(T)
+        if "platform" in self._frames:
+            platform = transforms[f"{_ROBOT_NODE}/platform"]
+            frame[f"{_OVERLAY}/frames/platform"].set_transform(platform)
 
     def export_html(
         self,
@@ -684,27 +531,4 @@ class DeltaViewer:
             FileExistsPinmodelError: the file exists and ``force`` is false.
             AssemblyError: the forearms cannot meet at some sample (nothing is written).
         """
-        out = Path(path)
-        if out.exists() and not force:
-            raise FileExistsPinmodelError(f"{out} exists (use force=True / --force to overwrite)")
-        if (t is None) != (THETA is None):
-            raise InputError("export_html needs both t and THETA, or neither")
-        if not (math.isfinite(fps) and fps > 0):
-            raise InputError(f"fps must be positive [Hz], got {fps!r}")
-        if t is not None and THETA is not None:
-            t_arr, T_arr = self._trajectory(t, THETA)
-            animation = self._animation(t_arr, T_arr, fps)
-            self.display(T_arr[0])
-            repetitions = 1_000_000 if loop else 1
-            self._send(self._vis.set_animation, animation, play=True, repetitions=repetitions)
-        html = self._send(self._vis.static_html)
-        with atomic_output(out, force=force) as tmp:  # checked again: no clobbering race
-            tmp.write_text(html, encoding="utf-8")
-        return out
-
-    # -- notebooks ------------------------------------------------------------------------
-    def jupyter_cell(self, height: int = 400) -> Any:
-        """meshcat's notebook cell: an ``IPython.display.HTML`` iframe on :attr:`url`."""
-        if self._closed:
-            raise ViewerServerError("the viewer is closed")
-        return self._vis.jupyter_cell(height=height)
+        return self._export_html(path, t, THETA, fps=fps, loop=loop, force=force)
