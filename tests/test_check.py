@@ -48,4 +48,6 @@ def test_cli_check(capsys):
 
 def test_cli_check_unknown_robot(capsys):
     assert main(["check", "no_such_robot"]) == 2
-    assert "library robots" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "DH tables: " in err
+    assert "example:NAME" in err

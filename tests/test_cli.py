@@ -76,7 +76,7 @@ def test_info_bad_urdf(tmp_path: Path, capsys):
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot><link></robot>")
     assert main(["info", str(bad)]) == 2
-    assert "not valid XML" in capsys.readouterr().err
+    assert "not well-formed XML" in capsys.readouterr().err
 
 
 def test_simulate_writes_result_and_plot(tmp_path: Path, capsys):

@@ -15,10 +15,17 @@ import pinocchio as pin
 import pytest
 
 from pinmodel.dh import load_dh
-from pinmodel.errors import URDFError
+from pinmodel.errors import InputError, URDFError
 from pinmodel.library import dh_names, example_robot
+from pinmodel.robot import Robot
 from pinmodel.urdf import dh_to_urdf, urdf_to_string
-from pinmodel.urdf.validate import DEFAULT_GRAVITY, load_text, validate_urdf
+from pinmodel.urdf.validate import (
+    DEFAULT_GRAVITY,
+    read_urdf,
+    urdf_document,
+    validate_urdf,
+    validate_urdf_string,
+)
 
 BAD_DIR = Path(__file__).resolve().parent / "data" / "bad_urdf"
 BAD_FILES = sorted(BAD_DIR.glob("*.urdf"))
@@ -95,9 +102,9 @@ def test_bad_urdf_refused(path: Path) -> None:
 def test_bad_text_named_in_message(path: Path) -> None:
     text = path.read_text(encoding="utf-8")
     with pytest.raises(URDFError, match=r"^my\.urdf: "):
-        validate_urdf(text, name="my.urdf")
+        validate_urdf_string(text, name="my.urdf")
     with pytest.raises(URDFError, match=r"^<urdf text>: "):
-        validate_urdf(text)
+        validate_urdf_string(text)
 
 
 # A crash-proof probe: the child prints a "start" line before each load and a result line after
@@ -185,7 +192,7 @@ def test_pinocchio_stores_non_psd_inertia_silently(
 
 
 def test_good_urdf_summary() -> None:
-    summary = validate_urdf(GOOD_URDF)
+    summary = validate_urdf_string(GOOD_URDF)
     assert summary.name == "arm"
     assert summary.root_link == "base"
     assert summary.joint_names == ("shoulder", "elbow")
@@ -203,39 +210,83 @@ def test_good_urdf_summary() -> None:
 def test_path_str_and_path_object(tmp_path: Path) -> None:
     path = tmp_path / "arm.urdf"
     path.write_text(GOOD_URDF, encoding="utf-8")
-    assert validate_urdf(str(path)) == validate_urdf(path) == validate_urdf("  \n" + GOOD_URDF)
+    expected = validate_urdf_string("  \n" + GOOD_URDF)
+    assert validate_urdf(str(path)) == validate_urdf(path) == expected
+    assert validate_urdf(read_urdf(path)) == expected
 
 
-def test_load_text_errors(tmp_path: Path) -> None:
+# A path and a document never share an argument: each file below is read as a file, and its
+# content never as a path (the last rows are files whose content is a path).
+FILE_CASES = [
+    ("bom.urdf", "\ufeff" + GOOD_URDF, None),
+    ("leading.urdf", "hello\n" + GOOD_URDF, "not well-formed XML"),
+    ("empty.urdf", "", "empty file"),
+    ("blank.urdf", "  \n\t\n", "empty (whitespace only)"),
+    ("nul.urdf", "ab\0cd", "binary data (a NUL byte at offset 2)"),
+    ("long.urdf", "x" * 5000, "not well-formed XML"),
+    ("pointer.urdf", "{good}", "not well-formed XML"),
+    ("dir_pointer.urdf", "/tmp", "not well-formed XML"),
+]
+
+
+@pytest.mark.parametrize(("file", "content", "message"), FILE_CASES, ids=[c[0] for c in FILE_CASES])
+def test_a_file_is_read_as_a_file(tmp_path: Path, file: str, content: str, message: str) -> None:
+    good = tmp_path / "good.urdf"
+    good.write_text(GOOD_URDF, encoding="utf-8")
+    path = tmp_path / file
+    path.write_text(content.format(good=good) if "{good}" in content else content, "utf-8")
+    if message is None:
+        assert validate_urdf(path) == validate_urdf(good)
+        np.testing.assert_array_equal(
+            Robot.from_urdf(path).fk([0.3, 0.2]), Robot.from_urdf_string(GOOD_URDF).fk([0.3, 0.2])
+        )
+        return
+    for load in (validate_urdf, Robot.from_urdf):
+        with pytest.raises(URDFError) as info:
+            load(path)
+        text = str(info.value)
+        assert text.startswith(f"{path}: "), text
+        assert message in text, text
+        assert "good.urdf" not in text  # never the file the content names
+
+
+def test_file_errors(tmp_path: Path) -> None:
     with pytest.raises(URDFError, match=r"missing\.urdf: no such file"):
-        load_text(tmp_path / "missing.urdf")
+        read_urdf(tmp_path / "missing.urdf")
     latin1 = tmp_path / "latin1.urdf"
     latin1.write_bytes(GOOD_URDF.replace('name="arm"', 'name="bras\xe9"').encode("latin-1"))
     with pytest.raises(URDFError, match=r"latin1\.urdf: not UTF-8 text"):
         validate_urdf(latin1)
-    with pytest.raises(URDFError, match="cannot read"):
-        load_text(tmp_path)  # a directory
-    assert load_text(GOOD_URDF) == (GOOD_URDF, "<urdf text>")
+    with pytest.raises(URDFError, match="is a directory, not a URDF file"):
+        read_urdf(tmp_path)
+    # text where a path is expected, and the other way round: one clear line each
+    with pytest.raises(InputError, match=r"URDF text where a file path is expected"):
+        validate_urdf(GOOD_URDF)
+    with pytest.raises(InputError, match=r"from_urdf_string"):
+        Robot.from_urdf("\ufeff  " + GOOD_URDF)
+    assert urdf_document("\ufeff" + GOOD_URDF).text == GOOD_URDF
+    with pytest.raises(URDFError, match="<urdf text>: empty file"):
+        urdf_document("")
 
 
 def test_armature_rescues_a_massless_joint() -> None:
     text = (BAD_DIR / "massless_subtree.urdf").read_text(encoding="utf-8")
     with pytest.raises(URDFError, match="moves no mass"):
-        validate_urdf(text)
+        validate_urdf_string(text)
     rescued = text.replace("</pinmodel>", '  <motor joint="elbow" armature="0.01"/>\n  </pinmodel>')
-    assert dict(validate_urdf(rescued).armature) == {"shoulder": 1.0, "elbow": 0.01}
+    assert dict(validate_urdf_string(rescued).armature) == {"shoulder": 1.0, "elbow": 0.01}
     zero = text.replace("</pinmodel>", '  <motor joint="elbow" armature="0"/>\n  </pinmodel>')
     with pytest.raises(URDFError, match="joint 'elbow' moves no mass"):
-        validate_urdf(zero)
+        validate_urdf_string(zero)
 
 
 def test_kinematic_model_without_any_mass() -> None:
     """No mass anywhere: a kinematics-only model, accepted unless dynamics are required."""
     text = urdf_to_string(dh_to_urdf(load_dh("stanford")))
-    summary = validate_urdf(text)
+    summary = validate_urdf_string(text)
     assert summary.total_mass == 0.0
     with pytest.raises(URDFError, match="joint 'joint1' moves no mass"):
-        validate_urdf(text, require_dynamics=True)
+        validate_urdf_string(text, require_dynamics=True)
 
 
 def _chain(n: int, *, reverse: bool = False) -> str:
@@ -257,7 +308,7 @@ def _chain(n: int, *, reverse: bool = False) -> str:
 
 def test_long_chain_is_iterative() -> None:
     """5,000 joints: no recursion limit, joints in tree order whatever the document order."""
-    summary = validate_urdf(_chain(5000, reverse=True))
+    summary = validate_urdf_string(_chain(5000, reverse=True))
     assert summary.joint_names == tuple(f"j{i}" for i in range(1, 5001))
     assert summary.is_serial
 
@@ -275,7 +326,7 @@ def test_tree_order_matches_pinocchio_and_is_serial() -> None:
         '<axis xyz="1 0 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>'
         "</robot>",
     )
-    summary = validate_urdf(text)
+    summary = validate_urdf_string(text)
     model = pin.buildModelFromXML(text)
     assert list(summary.joint_names) == list(model.names)[1:]
     assert summary.joint_types == ("revolute",) * 3 + ("prismatic",)
@@ -283,14 +334,14 @@ def test_tree_order_matches_pinocchio_and_is_serial() -> None:
     fixed_branch_only = text.replace('<joint name="side"', '<joint name="side_x"').replace(
         'type="prismatic"', 'type="fixed"'
     )
-    assert validate_urdf(fixed_branch_only).is_serial
+    assert validate_urdf_string(fixed_branch_only).is_serial
 
 
 @pytest.mark.parametrize("name", dh_names())
 def test_library_dh_tables_pass(name: str) -> None:
     table = load_dh(name)
     text = urdf_to_string(dh_to_urdf(table))
-    summary = validate_urdf(text, name=f"{name}.urdf")
+    summary = validate_urdf_string(text, name=f"{name}.urdf")
     model = pin.buildModelFromXML(text)
     assert summary.n == table.n == model.nv
     assert list(summary.joint_names) == list(model.names)[1:]

@@ -700,7 +700,7 @@ def test_cli_view_html(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> No
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["view", "nosuch"], "no DH table file or library robot 'nosuch'"),
+        (["view", "nosuch"], "no robot named 'nosuch'"),
         (["view", "example:nosuch"], "unknown example robot 'nosuch'"),
         (["view", "puma560", "--path", "--no-browser"], "--path draws"),
         (["view", "puma560", "--q", "1,2"], "--q: expected 6"),

@@ -108,20 +108,44 @@ class CheckReport:
         return "\n".join(lines)
 
 
-def load_pair(robot: str) -> tuple[Any, Any]:
-    """The facade and the reference for a DH table (file or library name), a URDF file, or an
-    example-robot-data arm written ``example:NAME`` (plain ``NAME`` works when no library DH
-    table has that name: ``ur5`` is the DH table, ``example:ur5`` the URDF)."""
-    from pinmodel.library import resolve_robot
+def load_pair(robot: Any) -> tuple[Any, Any]:
+    """The facade and the reference for a robot name (:func:`pinmodel.library.resolve_robot`:
+    a DH table, a URDF file, ``example:NAME``) or an already resolved
+    :class:`~pinmodel.library.RobotSpec`.
+
+    The reference handles serial chains: the moving joints of a URDF tree that are not on the
+    path from the base to the end effector (a gripper's jaw) are held at 0 (or at the nearest
+    joint limit) in both models, and listed in ``facade.locked``. Both models read the same
+    validated URDF document.
+    """
+    from pinmodel.library import RobotSpec, resolve_robot
     from pinmodel.reference import ReferenceChain
     from pinmodel.robot import Robot
+    from pinmodel.urdf.validate import UrdfDocument
 
-    spec = resolve_robot(robot)
+    spec = robot if isinstance(robot, RobotSpec) else resolve_robot(robot)
     facade = Robot.from_spec(spec)
     if spec.kind == "dh":
         return facade, ReferenceChain.from_dh(spec.table)
-    assert spec.urdf is not None  # "urdf" and "example" specs carry their file
-    return facade, ReferenceChain.from_urdf(spec.urdf, ee=facade.ee, locked=spec.locked)
+    assert facade.urdf is not None  # a URDF robot keeps its document
+    doc = UrdfDocument(facade.urdf, facade.source, facade.urdf_path)
+    off_path = _off_path_joints(facade)
+    if off_path:
+        facade = Robot.from_document(doc, ee=facade.ee, locked={**facade.locked, **off_path})
+    return facade, ReferenceChain.from_urdf(doc, ee=facade.ee, locked=facade.locked)
+
+
+def _off_path_joints(robot: Any) -> dict[str, float]:
+    """Moving joints not on the base-to-end-effector path, with the value to hold them at
+    (0, or the nearest limit when 0 is outside them)."""
+    model = robot.model
+    parent = model.frames[robot.frame_id()].parentJoint
+    on_path = set(model.supports[parent])
+    held = {}
+    for i, name in enumerate(robot.joint_names):
+        if model.getJointId(name) not in on_path:
+            held[name] = float(np.clip(0.0, robot.lower[i], robot.upper[i]))
+    return held
 
 
 def cross_validate(facade: Any, reference: Any, samples: int = 100, seed: int = 0) -> CheckReport:

@@ -25,10 +25,7 @@ def _fmt(x: float, width: int = 9) -> str:
     return f"{x:{width}.4g}"
 
 
-def _info_dh(name: str) -> str:
-    from pinmodel.dh import load_dh
-
-    table = load_dh(name)
+def _info_dh(table: Any) -> str:
     out = [
         f"robot       {table.name}",
         f"convention  {table.convention.value} DH"
@@ -86,36 +83,74 @@ def _info_dh(name: str) -> str:
     return "\n".join(out)
 
 
-def _info_urdf(path: Path) -> str:
-    import xml.etree.ElementTree as ET
+_JOINT_KINDS = (
+    ("JointModelRUB", "continuous"),
+    ("JointModelR", "revolute"),
+    ("JointModelP", "prismatic"),
+)
 
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise PinmodelError(f"{path}: not valid XML: {exc}") from None
-    if root.tag != "robot":
-        raise PinmodelError(f"{path}: root element is <{root.tag}>, expected <robot>")
-    out = [f"robot       {root.get('name')}", f"file        {path}", ""]
-    out.append("  joint                      type        lower      upper     vel    effort")
-    for joint in root.iter("joint"):
-        limit = joint.find("limit")
-        lims = ""
-        if limit is not None:
-            lims = " ".join(
-                _fmt(float(limit.get(k, "nan")), 10)
-                for k in ("lower", "upper", "velocity", "effort")
-            )
-        out.append(f"  {joint.get('name', '?'):<26.26s} {joint.get('type', '?'):<10s}{lims}")
-    out.append("")
-    out.append("  link                       mass [kg]")
+
+def _joint_kind(joint: Any) -> str:
+    short = joint.shortname()
+    return next((kind for prefix, kind in _JOINT_KINDS if short.startswith(prefix)), short)
+
+
+def _info_model(robot: Any) -> str:
+    """What the loaded, validated model says: joints in q order, bodies, frames."""
+    import pinocchio as pin
+
+    model = robot.model
+    ee_joint = model.names[model.frames[robot.frame_id()].parentJoint]
+    lines = [
+        f"robot       {robot.name}",
+        f"source      {robot.source or '-'}",
+        f"joints      {robot.n} (in the order of q)",
+        f"gravity     {np.asarray(robot.gravity).tolist()} m/s^2 (base frame)",
+        f"end-eff.    {robot.ee} (moved by {ee_joint})",
+    ]
+    if robot.locked:
+        held = ", ".join(f"{name} = {value:g}" for name, value in robot.locked.items())
+        lines.append(f"locked      {held} (removed from q)")
+    if robot.kinematic_only:
+        lines.append("dynamics    none: no mass (a kinematics-only model)")
+    lines += ["", "  i  joint                      type        lower      upper     vel    effort"]
+    for i, name in enumerate(robot.joint_names):
+        joint = model.joints[model.getJointId(name)]
+        kind = _joint_kind(joint)
+        rev = kind != "prismatic"
+        unit = math.degrees if rev else (lambda x: x)
+        limits = (
+            "         -          -"
+            if kind == "continuous"
+            else f"{_fmt(unit(robot.lower[i]), 10)} {_fmt(unit(robot.upper[i]), 10)}"
+        )
+        lines.append(
+            f"{i + 1:3d}  {name:<26.26s} {kind:<10s}{limits} {_fmt(robot.velocity_limit[i], 7)}"
+            f" {_fmt(robot.effort_limit[i])}"
+        )
+    lines.append("  (limits in deg for revolute, m for prismatic joints; velocity rad/s or m/s)")
+    lines += [
+        "",
+        "  body (moved by joint)      mass [kg]  com in the joint frame [m]       armature",
+    ]
     total = 0.0
-    for link in root.iter("link"):
-        mass_el = link.find("inertial/mass")
-        mass = float(mass_el.get("value", "0")) if mass_el is not None else 0.0
-        total += mass
-        out.append(f"  {link.get('name', '?'):<26.26s} {_fmt(mass)}")
-    out.append(f"  {'total':<26s} {_fmt(total)}")
-    return "\n".join(out)
+    for jid in range(1, model.njoints):
+        inertia = model.inertias[jid]
+        total += inertia.mass
+        iv = model.joints[jid].idx_v
+        com = " ".join(_fmt(c, 8) for c in inertia.lever)
+        lines.append(
+            f"  {model.names[jid]:<26.26s} {_fmt(inertia.mass)}  {com}  {_fmt(model.armature[iv])}"
+        )
+    base = model.inertias[0].mass
+    if base:
+        lines.append(f"  {'(base, fixed)':<26s} {_fmt(base)}")
+        total += base
+    lines.append(f"  {'total':<26s} {_fmt(total)}")
+    body_frames = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+    lines.append("")
+    lines.append(f"  links (fixed ones folded into their parent body): {', '.join(body_frames)}")
+    return "\n".join(lines)
 
 
 def _info_delta(delta: Any) -> str:
@@ -153,19 +188,18 @@ def _info_delta(delta: Any) -> str:
 
 def _cmd_info(args: argparse.Namespace) -> int:
     from pinmodel.library import resolve_robot
+    from pinmodel.robot import Robot
 
-    path = Path(args.robot)
-    if path.suffix.lower() != ".urdf":
-        spec = resolve_robot(args.robot)
-        if spec.kind == "delta":
-            print(_info_delta(spec.delta))
-            return 0
-    if path.suffix.lower() == ".urdf":
-        if not path.is_file():
-            raise PinmodelError(f"{path}: no such file")
-        print(_info_urdf(path))
-    else:
-        print(_info_dh(args.robot))
+    spec = resolve_robot(args.robot)
+    if spec.kind == "delta":
+        print(_info_delta(spec.delta))
+        return 0
+    robot = Robot.from_spec(spec)  # validated and loaded, as every command does
+    if spec.kind == "dh":
+        print(_info_dh(spec.table))
+        print("")
+        print("the model built from it:")
+    print(_info_model(robot))
     return 0
 
 
@@ -205,7 +239,13 @@ def _cmd_check(args: argparse.Namespace) -> int:
         delta_report = check_delta(spec.delta, samples=args.samples, seed=args.seed)
         print(delta_report.table())
         return 0 if delta_report.ok else 1
-    facade, reference = load_pair(args.robot)
+    facade, reference = load_pair(spec)
+    if facade.locked:
+        held = ", ".join(f"{name} = {value:g}" for name, value in facade.locked.items())
+        print(
+            f"checked the chain to the end effector {facade.ee} ({facade.n} joints); held and "
+            f"left out: {held}"
+        )
     report = cross_validate(facade, reference, samples=args.samples, seed=args.seed)
     print(report.table())
     return 0 if report.ok else 1
@@ -363,6 +403,8 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from pinmodel.library import ROBOT_NAMES_HELP
+
     parser = argparse.ArgumentParser(
         prog="pinmodel",
         description="Robot modelling in the notation of Siciliano et al. (2009), on Pinocchio.",
@@ -390,8 +432,7 @@ def _parser() -> argparse.ArgumentParser:
         "robot",
         nargs="?",
         default="puma560",
-        help="DH table, library robot, URDF file, or example:NAME for example-robot-data "
-        "(default: puma560)",
+        help=f"{ROBOT_NAMES_HELP} Default: puma560.",
     )
     p.add_argument("--samples", type=int, default=100, help="random configurations (default 100)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -400,7 +441,7 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "simulate", help="simulate the robot under a controller along a joint trajectory"
     )
-    p.add_argument("robot", help="DH table, library robot, URDF file or example:NAME")
+    p.add_argument("robot", help=ROBOT_NAMES_HELP)
     p.add_argument(
         "--trajectory",
         choices=("hold", "cubic", "quintic", "trapezoidal"),
@@ -445,7 +486,7 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "view", help="show the robot in the browser (meshcat, served on 127.0.0.1 only)"
     )
-    p.add_argument("robot", help="DH table, library robot, URDF file or example:NAME")
+    p.add_argument("robot", help=ROBOT_NAMES_HELP)
     p.add_argument("--q", help="configuration, comma-separated (angles: 0.5, pi/4, 30 deg)")
     p.add_argument("--frames", action="store_true", help="draw the DH (or joint) frames")
     p.add_argument("--path", action="store_true", help="draw the end-effector path of --trajectory")
@@ -476,7 +517,7 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_view)
 
     p = sub.add_parser("info", help="print joints, DH rows, masses and limits of a robot")
-    p.add_argument("robot", help="DH table or Delta file, library robot name, or URDF file")
+    p.add_argument("robot", help=ROBOT_NAMES_HELP)
     p.set_defaults(func=_cmd_info)
     return parser
 

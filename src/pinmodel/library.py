@@ -19,6 +19,7 @@ from pinmodel.errors import NotFoundError
 
 __all__ = [
     "EXAMPLE_ROBOTS",
+    "ROBOT_NAMES_HELP",
     "ExampleRobot",
     "RobotSpec",
     "dh_names",
@@ -152,7 +153,8 @@ EXAMPLE_ROBOTS: dict[str, ExampleRobot] = {
     "kinova": ExampleRobot("kinova_description/robots/kinova.urdf", "j2s6s200_end_effector"),
     "xarm7": ExampleRobot("xarm_description/urdf/xarm7.urdf", "link_eef"),
     "z1": ExampleRobot("z1_description/urdf/z1.urdf", "link06", ("jointGripper",)),
-    "so100": ExampleRobot("so_arm_description/urdf/so100.urdf", "gripper"),
+    # its jaw joint is named "gripper" like the link the arm ends with: the link is the ee
+    "so100": ExampleRobot("so_arm_description/urdf/so100.urdf", "gripper", ("gripper",)),
     "double_pendulum": ExampleRobot(
         "double_pendulum_description/urdf/double_pendulum_simple.urdf", "link3"
     ),
@@ -238,4 +240,18 @@ def resolve_robot(name: str | Path) -> RobotSpec:
         from pinmodel.delta import Delta
 
         return RobotSpec("delta", delta=Delta.load(text))
-    return RobotSpec("dh", table=load_dh(text))
+    if path.exists() or text in dh_names():
+        return RobotSpec("dh", table=load_dh(text))
+    raise NotFoundError(
+        f"no robot named {text!r}: not a file, and not a library robot. {ROBOT_NAMES_HELP} "
+        f"DH tables: {', '.join(dh_names())}; Deltas: {', '.join(delta_names())}; "
+        f"example-robot-data arms (example:NAME): {', '.join(sorted(EXAMPLE_ROBOTS))}"
+    )
+
+
+ROBOT_NAMES_HELP = (
+    "A robot is a DH table or Delta file (.toml), a URDF file (.urdf), a library name "
+    "(robots/: a DH table or a Delta), or example:NAME for an example-robot-data arm (a plain "
+    "NAME also works when no library table has it: ur5 is the DH table, example:ur5 the URDF)."
+)
+"""How every command reads a robot name (shown in the commands' help)."""

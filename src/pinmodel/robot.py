@@ -68,6 +68,27 @@ _PARALLEL_MIN = 64
 """Batches at least this long go to Pinocchio's rneaInParallel / abaInParallel."""
 
 
+# A URDF link and a joint may share a name (so100's "gripper" is both): the link's frame is the
+# one a name designates, then an operational frame, a fixed joint's, a moving joint's.
+_FRAME_PRIORITY = {
+    pin.FrameType.BODY: 0,
+    pin.FrameType.OP_FRAME: 1,
+    pin.FrameType.FIXED_JOINT: 2,
+    pin.FrameType.JOINT: 3,
+    pin.FrameType.SENSOR: 4,
+}
+
+
+def _frame_ids(model: Any) -> dict[str, int]:
+    """Frame name -> id, a link's frame first when names collide (in model order)."""
+    best: dict[str, tuple[int, int]] = {}
+    for i, f in enumerate(model.frames):
+        rank = _FRAME_PRIORITY.get(f.type, 5)
+        if f.name not in best or rank < best[f.name][0]:
+            best[f.name] = (rank, i)
+    return {name: i for name, (_, i) in best.items()}
+
+
 def _reduce(model: Any, locked: dict[str, float], source: str) -> Any:
     """The model with the ``locked`` joints held at their values (book variables)."""
     unknown = sorted(name for name in locked if not model.existJointName(name))
@@ -92,7 +113,23 @@ def _reduce(model: Any, locked: dict[str, float], source: str) -> Any:
         name = model.names[jid]
         damping[name], friction[name] = model.damping[iv], model.friction[iv]
         armature[name] = model.armature[iv]
+    # buildReducedModel looks a joint's frame up by the joint's name alone and fails when a
+    # link has that name too (so100's "gripper"): rename the other frames while it runs
+    model = pin.Model(model)
+    counts: dict[str, int] = {}
+    for f in model.frames:
+        counts[f.name] = counts.get(f.name, 0) + 1
+    renamed = {}
+    for i, f in enumerate(model.frames):
+        if counts[f.name] > 1 and f.type != pin.FrameType.JOINT:
+            renamed[f"{f.name}\x00{i}"] = f.name
+            f.name = f"{f.name}\x00{i}"
+            model.frames[i] = f
     reduced = pin.buildReducedModel(model, ids, q_ref)
+    for i, f in enumerate(reduced.frames):
+        if f.name in renamed:
+            f.name = renamed[f.name]
+            reduced.frames[i] = f
     for jid in range(1, reduced.njoints):  # keep the per-joint data of the remaining joints
         iv, name = reduced.joints[jid].idx_v, reduced.names[jid]
         reduced.damping[iv] = damping[name]
@@ -120,6 +157,7 @@ class Robot:
             [N m or N, rad/s or m/s].
         urdf: The URDF text the robot was built from (None for a bare Pinocchio model).
         urdf_path: The URDF file, when it came from one (for relative mesh paths).
+        locked: Joints of the URDF held at a value and removed from q [rad or m].
     """
 
     __slots__ = (
@@ -140,6 +178,7 @@ class Robot:
         "effort_limit",
         "gravity",
         "joint_names",
+        "locked",
         "lower",
         "n",
         "name",
@@ -171,6 +210,7 @@ class Robot:
         self.source = source
         self.urdf: str | None = None
         self.urdf_path: Path | None = None
+        self.locked: dict[str, float] = {}
         self.name = model.name
         continuous: list[tuple[int, int]] = []
         for jid in range(1, model.njoints):
@@ -190,7 +230,9 @@ class Robot:
         # The fast paths test `q.dtype is self._fast`: float64 for robots whose q is
         # Pinocchio's configuration, None (never a dtype) when continuous joints need the
         # (cos, sin) conversion, so those always take the converting path.
-        self._fast = None if continuous else _F64
+        # For n = 1 too: Pinocchio reads a (1, 1) batch as one configuration and returns a
+        # one-column Jacobian as (6,); the checked path gives every shape as documented.
+        self._fast = None if (continuous or model.nv == 1) else _F64
         if gravity is not None:
             g = as_array(gravity, 3, "gravity", unit=" [m/s^2]")
             if g.ndim != 1:
@@ -223,7 +265,7 @@ class Robot:
             arr.setflags(write=False)
         self._has_friction = bool(np.any(self.F_v) or np.any(self.F_s))
         self._has_coulomb = bool(np.any(self.F_s))
-        self._frame_ids = {f.name: i for i, f in enumerate(model.frames)}
+        self._frame_ids = _frame_ids(model)
         self.ee = ee if ee is not None else model.frames[model.nframes - 1].name
         self._ee_id = self._frame_id(self.ee)
         self._kinematic_only = sum(
@@ -269,16 +311,17 @@ class Robot:
     @classmethod
     def from_urdf(
         cls,
-        urdf: str | Path,
+        path: str | os.PathLike[str],
         *,
         ee: str | None = None,
         gravity: ArrayLike | None = None,
         locked: Mapping[str, float] | None = None,
     ) -> Robot:
-        """Load a URDF file or string, validated before Pinocchio sees it.
+        """Load a URDF file, validated before Pinocchio sees it (for URDF text, see
+        :meth:`from_urdf_string`).
 
         Args:
-            urdf: Path to a ``.urdf`` file, or URDF text (starting with ``<``).
+            path: The ``.urdf`` file (a str is a path, never a document).
             ee: End-effector frame name; default: the ``<pinmodel>`` extension's, else the
                 last frame.
             gravity: g_0 in the base frame [m/s^2]; default: the extension's, else
@@ -288,15 +331,47 @@ class Robot:
                 through Pinocchio's ``buildReducedModel``.
 
         Raises:
-            URDFError: the URDF is malformed or not physical (file and element named).
+            InputError: ``path`` is URDF text (use :meth:`from_urdf_string`).
+            URDFError: the file cannot be read, or the URDF is malformed or not physical (file
+                and element named).
             ModelError: B(q) is singular, or the model has unsupported joints.
         """
-        from pinmodel.urdf.validate import load_text, validate_urdf
+        from pinmodel.urdf.validate import read_urdf
 
-        text, display = load_text(urdf)
-        summary = validate_urdf(text, name=display)
+        return cls.from_document(read_urdf(path), ee=ee, gravity=gravity, locked=locked)
+
+    @classmethod
+    def from_urdf_string(
+        cls,
+        text: str,
+        *,
+        name: str = "<urdf text>",
+        ee: str | None = None,
+        gravity: ArrayLike | None = None,
+        locked: Mapping[str, float] | None = None,
+    ) -> Robot:
+        """:meth:`from_urdf` of URDF text; ``name`` names it in messages."""
+        from pinmodel.urdf.validate import urdf_document
+
+        return cls.from_document(urdf_document(text, name), ee=ee, gravity=gravity, locked=locked)
+
+    @classmethod
+    def from_document(
+        cls,
+        doc: Any,
+        *,
+        ee: str | None = None,
+        gravity: ArrayLike | None = None,
+        locked: Mapping[str, float] | None = None,
+    ) -> Robot:
+        """Load a :class:`~pinmodel.urdf.validate.UrdfDocument` (read once, validated, then
+        given to Pinocchio as the same text); the arguments as in :meth:`from_urdf`."""
+        from pinmodel.urdf.validate import validate_urdf
+
+        summary = validate_urdf(doc)
+        display = doc.name
         try:
-            model = pin.buildModelFromXML(text)
+            model = pin.buildModelFromXML(doc.text)
         except (RuntimeError, ValueError) as exc:  # pragma: no cover - validated above
             raise ModelError(f"{display}: Pinocchio cannot load it: {exc}") from None
         if locked:
@@ -308,8 +383,9 @@ class Robot:
         if gravity is None:
             gravity = summary.gravity
         robot = cls(model, ee=ee or summary.ee, gravity=gravity, source=display)
-        robot.urdf = text
-        robot.urdf_path = None if str(urdf).lstrip().startswith("<") else Path(urdf)
+        robot.urdf = doc.text
+        robot.urdf_path = doc.path
+        robot.locked = dict(locked or {})
         return robot
 
     @classmethod
@@ -318,9 +394,11 @@ class Robot:
         library name (``"puma560"``). DH frame i is the frame ``frame<i>``."""
         from pinmodel.dh import DHTable, load_dh
         from pinmodel.urdf import dh_to_urdf, urdf_to_string
+        from pinmodel.urdf.validate import urdf_document
 
         dh = table if isinstance(table, DHTable) else load_dh(table)
-        robot = cls.from_urdf(urdf_to_string(dh_to_urdf(dh)), ee=ee or dh.ee)
+        doc = urdf_document(urdf_to_string(dh_to_urdf(dh)), f"DH table {dh.name}")
+        robot = cls.from_document(doc, ee=ee or dh.ee)
         robot.source = f"DH table {dh.name}"
         return robot
 
@@ -508,9 +586,11 @@ class Robot:
 
     def _J_one(self, q: FloatArray, fid: int, rf: Any) -> FloatArray:
         try:
-            return _frame_jacobian(self._model, self._data, self._config(q), fid, rf)
+            J = _frame_jacobian(self._model, self._data, self._config(q), fid, rf)
         except ValueError as exc:
             raise InputError(f"q: {exc}") from None
+        # eigenpy returns a one-column matrix as a 1-D array: J is (6, n) whatever n
+        return J if J.ndim == 2 else J.reshape(6, self.n)
 
     def J(self, q: ArrayLike, frame: str | None = None, *, local: bool = False) -> FloatArray:
         """Geometric Jacobian J = [J_P; J_O] (book eq. 3.56): v_e = [pdot_e; omega_e] = J qd.
@@ -596,7 +676,8 @@ class Robot:
     def _J_dot_one(self, q: FloatArray, qd: FloatArray, fid: int) -> FloatArray:
         pin.computeJointJacobiansTimeVariation(self._model, self._data, self._config(q), qd)
         pin.updateFramePlacements(self._model, self._data)
-        return pin.getFrameJacobianTimeVariation(self._model, self._data, fid, _LWA)
+        J_dot = pin.getFrameJacobianTimeVariation(self._model, self._data, fid, _LWA)
+        return J_dot if J_dot.ndim == 2 else J_dot.reshape(6, self.n)
 
     def J_dot(self, q: ArrayLike, qd: ArrayLike, frame: str | None = None) -> FloatArray:
         """Time derivative of the geometric Jacobian dJ/dt (book eq. 3.119 uses it:

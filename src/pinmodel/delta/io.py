@@ -222,8 +222,11 @@ def loads_delta(text: str, path: str | None = None) -> DeltaSpec:
     Raises:
         DHFileError: not TOML, or not a valid Delta description (file, table, field named).
     """
+    from pinmodel._text import check_text
+
+    text = check_text(text, path or "<Delta text>", DHFileError, "Delta")
     try:
-        data = tomllib.loads(text.lstrip("\ufeff"))
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise DHFileError(f"not valid TOML: {exc}", path=path) from None
     return _from_dict(data, path)
@@ -235,10 +238,6 @@ def load_delta_file(path: str | Path) -> DeltaSpec:
     Raises:
         DHFileError: unreadable, not UTF-8, or not a valid Delta description.
     """
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise DHFileError(f"not UTF-8 text: {exc}", path=str(path)) from None
-    except OSError as exc:
-        raise DHFileError(f"cannot read: {exc.strerror}", path=str(path)) from None
-    return loads_delta(text, str(path))
+    from pinmodel._text import read_text_file
+
+    return loads_delta(read_text_file(path, DHFileError, "Delta"), str(path))

@@ -283,12 +283,15 @@ def loads_dh(text: str, path: str | None = None) -> DHTable:
     """Parse DH-table TOML text.
 
     Args:
-        text: The file's contents.
+        text: The file's contents (a leading byte-order mark is accepted).
         path: File name used in error messages.
 
     Raises:
-        DHFileError: the text is not valid TOML or not a valid DH table.
+        DHFileError: the text is empty, binary, not valid TOML or not a valid DH table.
     """
+    from pinmodel._text import check_text
+
+    text = check_text(text, path or "<DH text>", DHFileError, "DH table")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -303,11 +306,8 @@ def load_dh(path: str | Path) -> DHTable:
         DHFileError: the file is not a valid DH table.
         NotFoundError: no such file or library robot.
     """
+    from pinmodel._text import read_text_file
     from pinmodel.library import resolve_dh
 
     file = resolve_dh(path)
-    try:
-        text = file.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise DHFileError(f"not UTF-8 text: {exc}", path=str(file)) from None
-    return loads_dh(text, str(file))
+    return loads_dh(read_text_file(file, DHFileError, "DH table"), str(file))

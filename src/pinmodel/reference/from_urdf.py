@@ -41,6 +41,7 @@ from pinmodel.reference.chain import (
     URDFGeometry,
     rotation_about,
 )
+from pinmodel.urdf.validate import UrdfDocument
 
 __all__ = ["chain_from_urdf"]
 
@@ -71,12 +72,11 @@ def _float(element: ET.Element, key: str, where: str) -> float:
     return value
 
 
-def _read_extension(path: Path) -> _Extension:
+def _read_extension(text: str, path: str) -> _Extension:
     """Gravity, motor armatures and end effector from the ``<pinmodel>`` element, if any."""
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise URDFError(f"{path}: not well-formed XML: {exc}") from None
+    from pinmodel.urdf.validate import _parse  # refuses a DOCTYPE, as the validator does
+
+    root = _parse(text, path)
     ext = _Extension()
     element = root.find("pinmodel")
     if element is None:
@@ -110,12 +110,14 @@ def _read_extension(path: Path) -> _Extension:
     return ext
 
 
-def _load(path: Path) -> Any:
+def _load(text: str, path: str) -> Any:
+    import io
+
     import yourdfpy
 
     try:
         return yourdfpy.URDF.load(
-            str(path),
+            io.BytesIO(text.encode("utf-8")),
             build_scene_graph=False,
             build_collision_scene_graph=False,
             load_meshes=False,
@@ -153,12 +155,15 @@ def _locked_motion(joint: Any, value: float) -> FloatArray:
 
 
 def chain_from_urdf(
-    path: str | Path, ee: str | None = None, locked: Mapping[str, float] | None = None
+    source: str | Path | UrdfDocument,
+    ee: str | None = None,
+    locked: Mapping[str, float] | None = None,
 ) -> Chain:
     """The chain of a serial URDF, from its root link to the link ``ee``.
 
     Args:
-        path: URDF file.
+        source: URDF file, or the :class:`~pinmodel.urdf.validate.UrdfDocument` the facade
+            was built from (so that both read the same bytes).
         ee: End-effector link; default: ``<pinmodel><end_effector frame>``.
         locked: Moving joints held at a value [rad or m] and folded like fixed joints (a
             gripper's fingers, say), so that a tree becomes a serial chain.
@@ -168,11 +173,12 @@ def chain_from_urdf(
         NotFoundError: ``ee`` is not a link (the message lists the links).
         ModelError: not a serial chain, unsupported joint type, zero axis, no moving joint.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise URDFError(f"{path}: no such URDF file")
-    ext = _read_extension(path)
-    robot = _load(path).robot
+    from pinmodel.urdf.validate import read_urdf
+
+    doc = source if isinstance(source, UrdfDocument) else read_urdf(source)
+    path = doc.name
+    ext = _read_extension(doc.text, path)
+    robot = _load(doc.text, path).robot
     links = {link.name: link for link in robot.links}
     parent_joint = {joint.child: joint for joint in robot.joints}
     if len(parent_joint) != len(robot.joints):
@@ -208,11 +214,18 @@ def chain_from_urdf(
             raise ModelError(f"{path}: joint {joint.name!r}: type {joint.type!r} not supported")
         if joint.type != "fixed" and joint.mimic is not None and joint.name not in locked:
             raise ModelError(f"{path}: joint {joint.name!r}: <mimic> joints are not supported")
-        if joint.type != "fixed" and joint.name not in on_path and joint.name not in locked:
-            raise ModelError(
-                f"{path}: not a serial chain: moving joint {joint.name!r} is not on the path "
-                f"from the root link {roots[0]!r} to the end effector {ee!r}"
-            )
+    off_path = [
+        j.name
+        for j in robot.joints
+        if j.type != "fixed" and j.name not in on_path and j.name not in locked
+    ]
+    if off_path:
+        raise ModelError(
+            f"{path}: not a serial chain: moving joint{'s' if len(off_path) > 1 else ''} "
+            f"{', '.join(map(repr, off_path))} {'are' if len(off_path) > 1 else 'is'} not on the "
+            f"path from the root link {roots[0]!r} to the end effector {ee!r}: hold "
+            f"{'them' if len(off_path) > 1 else 'it'} with locked={dict.fromkeys(off_path, 0.0)}"
+        )
     unknown = sorted(set(ext.armature) - moving_names)
     if unknown:
         raise URDFError(f"{path}: <pinmodel><motor> for unknown or fixed joints {unknown}")

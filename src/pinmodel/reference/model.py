@@ -15,6 +15,7 @@ from pinmodel.reference import dynamics, kinematics
 from pinmodel.reference.chain import Chain
 from pinmodel.reference.from_dh import chain_from_dh
 from pinmodel.reference.from_urdf import chain_from_urdf
+from pinmodel.urdf.validate import UrdfDocument
 
 __all__ = ["ReferenceChain"]
 
@@ -63,14 +64,15 @@ class ReferenceChain:
     @classmethod
     def from_urdf(
         cls,
-        path: str | Path,
+        path: str | Path | UrdfDocument,
         ee: str | None = None,
         locked: Mapping[str, float] | None = None,
     ) -> ReferenceChain:
         """From a serial-chain URDF file (see :mod:`pinmodel.reference.from_urdf`).
 
         Args:
-            path: URDF file.
+            path: URDF file, or the validated :class:`~pinmodel.urdf.validate.UrdfDocument`
+                a facade was built from (both models then read the same bytes).
             ee: End-effector link name; default: the ``<pinmodel><end_effector>`` frame.
             locked: Moving joints held at a value [rad or m] (folded like fixed joints).
         """

@@ -51,6 +51,7 @@ joint, which Pinocchio ignores too, though their numbers must still parse when p
 from __future__ import annotations
 
 import math
+import os
 import re
 import xml.etree.ElementTree as ET
 from collections.abc import Iterator, Mapping
@@ -60,15 +61,19 @@ from types import MappingProxyType
 
 import numpy as np
 
-from pinmodel.errors import ModelError, URDFError
+from pinmodel._text import check_text, read_text_file
+from pinmodel.errors import InputError, ModelError, URDFError
 from pinmodel.inertia import check_inertia
 
 __all__ = [
     "DEFAULT_GRAVITY",
     "MOVING_JOINT_TYPES",
+    "UrdfDocument",
     "UrdfSummary",
-    "load_text",
+    "read_urdf",
+    "urdf_document",
     "validate_urdf",
+    "validate_urdf_string",
 ]
 
 MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
@@ -126,31 +131,63 @@ class UrdfSummary:
         return len(self.joint_names)
 
 
-def load_text(source: str | Path, *, name: str | None = None) -> tuple[str, str]:
-    """The URDF text of ``source`` and the name to use for it in messages.
+@dataclass(frozen=True)
+class UrdfDocument:
+    """A URDF document, read once: its text, its name in messages, and its file (if any).
+
+    Build it with :func:`read_urdf` (a file) or :func:`urdf_document` (text): both check the
+    text (no byte-order mark, not empty, not binary) and it is passed on unchanged, so every
+    reader downstream (the validator, Pinocchio, the reference chain) sees the same bytes.
+    """
+
+    text: str
+    name: str
+    path: Path | None = None
+
+
+def _looks_like_xml(source: str) -> bool:
+    return source.lstrip().removeprefix("\ufeff").lstrip().startswith("<")
+
+
+def read_urdf(path: str | os.PathLike[str], *, name: str | None = None) -> UrdfDocument:
+    """Read a URDF file.
 
     Args:
-        source: A path (a :class:`~pathlib.Path`, or a str not starting with ``<`` after
-            whitespace), or URDF text.
-        name: Name for messages; default the path as given, or ``<urdf text>`` for text.
+        path: The file (a str is a path, never a document: give text to
+            :func:`urdf_document`).
+        name: Name for messages; default the path as given.
 
     Raises:
-        URDFError: the file is missing, unreadable or not UTF-8.
+        InputError: ``path`` is URDF text rather than a path.
+        URDFError: the file is missing, a directory, unreadable, binary, not UTF-8 or empty.
     """
-    if isinstance(source, str) and source.lstrip().startswith("<"):
-        return source, name or "<urdf text>"
-    path = Path(source)
-    display = name or str(source)
+    if isinstance(path, str) and _looks_like_xml(path):
+        raise InputError(
+            "got URDF text where a file path is expected: use urdf_document(text) or "
+            "Robot.from_urdf_string(text)"
+        )
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"a URDF path must be a str or a path, got {type(path).__name__}")
+    display = name or os.fspath(path)
+    text = read_text_file(path, URDFError, "URDF") if name is None else _read_named(path, name)
+    return UrdfDocument(text, display, Path(path))
+
+
+def _read_named(path: str | os.PathLike[str], name: str) -> str:
     try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise URDFError(f"{display}: no such file") from None
-    except OSError as exc:
-        raise URDFError(f"{display}: cannot read: {exc.strerror or exc}") from None
-    try:
-        return data.decode("utf-8"), display
-    except UnicodeDecodeError as exc:
-        raise URDFError(f"{display}: not UTF-8 text: {exc}") from None
+        return read_text_file(path, URDFError, "URDF")
+    except URDFError as exc:  # the message under the name asked for
+        message = str(exc).removeprefix(f"{os.fspath(path)}: ")
+        raise URDFError(f"{name}: {message}") from None
+
+
+def urdf_document(text: str, name: str = "<urdf text>") -> UrdfDocument:
+    """A URDF document from text (a leading byte-order mark is dropped).
+
+    Raises:
+        URDFError: the text is empty or binary.
+    """
+    return UrdfDocument(check_text(text, name, URDFError, "URDF"), name)
 
 
 class _NoDoctype(ET.TreeBuilder):
@@ -487,16 +524,19 @@ def _read_extension(
 
 
 def validate_urdf(
-    source: str | Path, *, name: str | None = None, require_dynamics: bool = False
+    source: str | os.PathLike[str] | UrdfDocument,
+    *,
+    name: str | None = None,
+    require_dynamics: bool = False,
 ) -> UrdfSummary:
-    """Check that a URDF is safe to give to Pinocchio and physical; summarise it.
+    """Check that a URDF file is safe to give to Pinocchio and physical; summarise it.
 
-    The rules are listed in the module docstring.
+    The rules are listed in the module docstring. For URDF text, use
+    :func:`validate_urdf_string`.
 
     Args:
-        source: A path (a :class:`~pathlib.Path`, or a str not starting with ``<`` after
-            whitespace), or URDF text.
-        name: File name for messages (default: the path, or ``<urdf text>``).
+        source: The file's path (a str is a path), or a :class:`UrdfDocument`.
+        name: File name for messages (default: the path as given).
         require_dynamics: Apply the moves-no-mass rule even to a URDF without any mass (a
             kinematic model), so that it is refused.
 
@@ -504,10 +544,23 @@ def validate_urdf(
         The summary: robot and root names, moving joints in Pinocchio's order, gravity, ...
 
     Raises:
-        URDFError: the first rule broken; the message is
+        InputError: ``source`` is URDF text (use :func:`validate_urdf_string`).
+        URDFError: the file cannot be read, or the first rule broken; the message is
             ``<file>: <element>: what is wrong, expected vs got``.
     """
-    text, file = load_text(source, name=name)
+    doc = source if isinstance(source, UrdfDocument) else read_urdf(source, name=name)
+    return _validate(doc, require_dynamics)
+
+
+def validate_urdf_string(
+    text: str, *, name: str = "<urdf text>", require_dynamics: bool = False
+) -> UrdfSummary:
+    """:func:`validate_urdf` of URDF text (``name`` names it in messages)."""
+    return _validate(urdf_document(text, name), require_dynamics)
+
+
+def _validate(doc: UrdfDocument, require_dynamics: bool) -> UrdfSummary:
+    text, file = doc.text, doc.name
     ck = _Checker(file)
     root = _parse(text, file)
     if root.tag != "robot":

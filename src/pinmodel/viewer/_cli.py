@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from pinmodel.errors import PinmodelError
+from pinmodel.urdf.validate import UrdfDocument
 
 __all__ = ["run_view"]
 
@@ -51,10 +52,9 @@ def run_view(args: argparse.Namespace, parse_vector: Callable[[str | None, int, 
     if q is None and Q is not None:
         q = Q[0]
     q = np.zeros(robot.n) if q is None else q
-    urdf: str | Path = source.path if source.path is not None else source.text
     viewer = Viewer(
         robot,
-        urdf=urdf,
+        urdf=UrdfDocument(source.text, source.name, source.path),
         package_dirs=source.package_dirs,
         host=args.host,
         port=args.port,

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from pinmodel.errors import PinmodelError
+from pinmodel.urdf.validate import UrdfDocument
 
 if TYPE_CHECKING:
     from pinmodel.library import RobotSpec
@@ -35,31 +37,32 @@ class RobotSource:
 
 def urdf_of(
     robot: Robot,
-    urdf: str | Path | None = None,
+    urdf: str | os.PathLike[str] | UrdfDocument | None = None,
     package_dirs: Sequence[str | Path] | None = None,
 ) -> RobotSource:
-    """The URDF of ``robot``: ``urdf`` when given (a path or URDF text), else the URDF the
-    robot was built from (``robot.urdf``: its file for :meth:`Robot.from_urdf` and
+    """The URDF of ``robot``: ``urdf`` when given (a file path, or a
+    :class:`~pinmodel.urdf.validate.UrdfDocument` for text: ``urdf_document(text)``), else the
+    URDF the robot was built from (``robot.urdf``: its file for :meth:`Robot.from_urdf` and
     :meth:`Robot.from_example`, its DH table's URDF for :meth:`Robot.from_dh`).
 
     Raises:
+        InputError: ``urdf`` is URDF text given as a str. URDFError: the file cannot be read.
         PinmodelError: none of these is available (pass ``urdf``).
     """
     from pinmodel.library import example_robot_data_dir
-    from pinmodel.urdf.validate import load_text
+    from pinmodel.urdf.validate import read_urdf
 
     path: Path | None = None
     if urdf is not None:
-        text, name = load_text(urdf)
-        if not (isinstance(urdf, str) and urdf.lstrip().startswith("<")):
-            path = Path(urdf)
+        doc = urdf if isinstance(urdf, UrdfDocument) else read_urdf(urdf)
+        text, name, path = doc.text, doc.name, doc.path
     elif robot.urdf is not None:
         text, name = robot.urdf, robot.source or robot.name
         path = robot.urdf_path
     else:
         raise PinmodelError(
             f"{robot.source or robot.name}: the viewer needs the robot's URDF: pass urdf=PATH "
-            "(or URDF text)"
+            "(or urdf_document(text))"
         )
     dirs = [Path(d) for d in (package_dirs or ())]
     erd = example_robot_data_dir()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -14,6 +15,7 @@ from numpy.typing import ArrayLike
 
 from pinmodel._inputs import as_array
 from pinmodel.errors import InputError, ModelError, PinmodelError
+from pinmodel.urdf.validate import UrdfDocument
 from pinmodel.viewer._process import ViewerServerError
 from pinmodel.viewer._sandbox import sandbox_meshes
 from pinmodel.viewer._session import _OVERLAY, _ROBOT_NODE, FloatArray, _Session
@@ -61,7 +63,8 @@ class Viewer(_Session):
         robot: The robot; its visual geometry comes from ``urdf`` or the robot's own URDF
             (file of :meth:`Robot.from_urdf` / :meth:`Robot.from_example`, generated geometry
             of a library DH table).
-        urdf: URDF path or text to take the geometry from (default: the robot's own).
+        urdf: URDF file (a path) or :class:`~pinmodel.urdf.validate.UrdfDocument` to take the
+            geometry from (default: the robot's own).
         package_dirs: Trusted directories holding ``package://`` packages (default: for an
             example-robot-data URDF, its ``robots`` directory; a URDF's own package, an
             ancestor directory of the same name, is always accepted).
@@ -89,7 +92,7 @@ class Viewer(_Session):
         self,
         robot: Robot,
         *,
-        urdf: str | Path | None = None,
+        urdf: str | os.PathLike[str] | UrdfDocument | None = None,
         package_dirs: Sequence[str | Path] | None = None,
         host: str = "127.0.0.1",
         port: int | None = None,
