@@ -149,9 +149,9 @@ PANDA_START = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
 
 def test_tracking_first_and_second_order(panda):
     t, P, R, V, A = _line(panda, PANDA_START, np.array([0.0, 0.3, -0.1]))
-    first = track(panda, t, P, R, V, q0=PANDA_START, K=50.0)
+    first = track(panda, t, P, R, V, q0=PANDA_START, K_P=50.0)
     assert np.abs(first.e).max() < 1e-5, "first-order CLIK error (dt = 1 ms, K = 50)"
-    second = track(panda, t, P, R, V, q0=PANDA_START, K=400.0, second_order=True, a_d=A, K_D=40)
+    second = track(panda, t, P, R, V, q0=PANDA_START, K_P=400.0, second_order=True, a_d=A, K_D=40)
     assert np.abs(second.e).max() < 1e-4, "second-order CLIK error"
     assert first.q.shape == (t.size, panda.n)
     assert first.e.shape == (t.size, 6)
@@ -163,8 +163,8 @@ def test_null_space_raises_manipulability_along_a_tracked_path(panda):
     same end-effector motion."""
     t, P, R, V, _ = _line(panda, PANDA_START, np.array([0.0, 0.3, -0.1]))
     w = Manipulability(panda)
-    plain = track(panda, t, P, R, V, q0=PANDA_START, K=50.0)
-    null = track(panda, t, P, R, V, q0=PANDA_START, K=50.0, null_space=w, k0=200.0)
+    plain = track(panda, t, P, R, V, q0=PANDA_START, K_P=50.0)
+    null = track(panda, t, P, R, V, q0=PANDA_START, K_P=50.0, null_space=w, k0=200.0)
     w_plain = np.array([w.value(q) for q in plain.q[::50]])
     w_null = np.array([w.value(q) for q in null.q[::50]])
     assert np.abs(null.e).max() < 1e-5, "the end effector still follows the path"
@@ -180,3 +180,139 @@ def test_tracking_bad_inputs(panda):
         track(panda, t, P[:5], R, V, q0=PANDA_START)
     with pytest.raises(InputError, match="a_d"):
         track(panda, t, P, R, V, q0=PANDA_START, second_order=True)
+
+
+# -- one vocabulary for solve and track ------------------------------------------------------
+def _wrapped(dq: np.ndarray) -> np.ndarray:
+    """Angle differences in (-pi, pi], computed through the complex exponential."""
+    return np.angle(np.exp(1j * np.asarray(dq)))
+
+
+@pytest.mark.parametrize(
+    ("name", "closed"), [("anthropomorphic_wrist", "anthropomorphic_wrist"), ("puma560", "puma560")]
+)
+def test_solve_and_track_reach_the_closed_form_solution(name, closed, rng):
+    """The same target through the Newton iteration (solve) and through the closed loop in time
+    (track, constant reference, v_d = 0) ends at the same q as the book's closed form, which is
+    pure NumPy on the DH table (independent of Pinocchio and of CLIK). Started 0.05 rad from one
+    closed-form branch, both stay on it; 1e-9 rad is the closed form's own rounding (its
+    residual is ~1e-15) amplified by the condition number of J (< 1e3 here)."""
+    from pinmodel import ik, load_dh
+
+    table = load_dh(name)
+    robot = Robot.from_dh(name)
+    for _ in range(3):
+        while True:
+            q_true = robot.random_q(seed=rng)
+            if np.linalg.svd(robot.J(q_true), compute_uv=False)[-1] > 0.05:
+                break
+        T = robot.fk(q_true)
+        branches = [s for s in getattr(ik.closed_form, closed)(table, T) if s.within_limits]
+        assert branches, "q_true itself is one of the closed-form solutions"
+        q_cf = np.array(branches[int(rng.integers(len(branches)))].q)
+        q0 = q_cf + rng.normal(scale=0.05, size=robot.n)
+
+        solved = solve(robot, T, q0=q0, step_size=1.0)
+        assert solved.success, solved.reason
+        assert_close(_wrapped(solved.q - q_cf), 0.0, 1e-9, what=f"{name}: solve vs closed form")
+
+        N = 401  # 0.4 s at 1 ms: K_P dt = 0.1, the error falls by 0.9^400 ~ 5e-19
+        t = np.linspace(0.0, 0.4, N)
+        P = np.repeat(T[None, :3, 3], N, axis=0)
+        R = np.repeat(T[None, :3, :3], N, axis=0)
+        run = track(robot, t, P, R, np.zeros((N, 6)), q0=q0, K_P=100.0)
+        assert np.abs(run.e[-1]).max() < 1e-12
+        assert_close(_wrapped(run.q[-1] - q_cf), 0.0, 1e-9, what=f"{name}: track vs closed form")
+
+
+def test_track_gain_is_an_inverse_time_constant(ur5, rng):
+    """K_P [1/s]: from a small initial error (linear regime) the first-order position error
+    falls by (1 - K_P dt) per Euler step, the discrete form of de/dt = -K_P e; the default
+    orientation error is the logarithm, as in solve (e_O = theta r exactly)."""
+    q = ur5.random_q(seed=rng)
+    T = ur5.fk(q)
+    N, dt, K_P = 21, 1e-3, 50.0
+    t = dt * np.arange(N)
+    P = np.repeat(T[None, :3, 3], N, axis=0)
+    R = np.repeat(T[None, :3, :3], N, axis=0)
+    q0 = q + rng.normal(scale=1e-5, size=ur5.n)
+    run = track(ur5, t, P, R, np.zeros((N, 6)), q0=q0, K_P=K_P)
+    ratio = np.linalg.norm(run.e[1:], axis=1) / np.linalg.norm(run.e[:-1], axis=1)
+    assert_close(ratio, 1.0 - K_P * dt, 1e-4, what="per-step error ratio")
+    R0 = ur5.fk(q0)[:3, :3]
+    theta, axis = _angle_axis(T[:3, :3] @ R0.T)
+    assert_close(run.e[0, 3:], theta * axis, 1e-15, what="e_O = theta r (log) by default")
+
+
+def _angle_axis(R: np.ndarray) -> tuple[float, np.ndarray]:
+    """theta, r of a rotation by the book's eq. 2.22 (0 < theta < pi)."""
+    theta = math.acos((np.trace(R) - 1.0) / 2.0)
+    r = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return theta, r / (2.0 * math.sin(theta))
+
+
+def test_step_size_scales_the_newton_step(ur5, rng):
+    """step_size lambda: dq = lambda dq_Newton, so near a regular solution the residual
+    contracts by |1 - lambda| per iteration: lambda = 0.5 needs many more iterations than
+    Newton's lambda = 1 (quadratic). The transpose's optimal alpha is scaled too: its iterates
+    change (a shorter step damps the zigzag of steepest descent, so it may even converge in
+    fewer iterations)."""
+    while True:
+        q_true = ur5.random_q(seed=rng)
+        if np.linalg.svd(ur5.J(q_true), compute_uv=False)[-1] > 0.1:
+            break
+    T = ur5.fk(q_true)
+    q0 = q_true + rng.normal(scale=0.05, size=ur5.n)
+    full = solve(ur5, T, q0=q0, method="pinv", max_iter=200)
+    half = solve(ur5, T, q0=q0, method="pinv", step_size=0.5, max_iter=200)
+    assert full.success
+    assert half.success
+    assert half.iterations > 3 * full.iterations, (half.iterations, full.iterations)
+    tr_full = solve(ur5, T, q0=q0, method="transpose", tol=1e-6, max_iter=20000)
+    tr_half = solve(ur5, T, q0=q0, method="transpose", tol=1e-6, max_iter=20000, step_size=0.5)
+    assert tr_full.success
+    assert tr_half.success
+    assert tr_half.iterations != tr_full.iterations
+    assert np.abs(tr_half.q - tr_full.q).max() > 1e-9
+
+
+def test_deprecated_gain_names_still_work_with_a_warning(ur5, rng):
+    q = ur5.random_q(seed=rng)
+    T = ur5.fk(q)
+    q0 = q + 0.05
+    new = solve(ur5, T, q0=q0, step_size=0.7)
+    with pytest.warns(DeprecationWarning, match=r"gain= is deprecated.*step_size="):
+        old = solve(ur5, T, q0=q0, gain=0.7)
+    assert old.iterations == new.iterations
+    assert_close(old.q, new.q, 0.0, what="gain= is step_size=")
+    with pytest.raises(InputError, match="not both"):
+        solve(ur5, T, q0=q0, gain=0.7, step_size=0.7)
+
+    N = 11
+    t = np.linspace(0.0, 0.01, N)
+    P = np.repeat(T[None, :3, 3], N, axis=0)
+    R = np.repeat(T[None, :3, :3], N, axis=0)
+    V = np.zeros((N, 6))
+    new_run = track(ur5, t, P, R, V, q0=q0, K_P=30.0)
+    with pytest.warns(DeprecationWarning, match=r"K= is deprecated.*K_P="):
+        old_run = track(ur5, t, P, R, V, q0=q0, K=30.0)
+    assert_close(old_run.q, new_run.q, 0.0, what="K= is K_P=")
+    default = track(ur5, t, P, R, V, q0=q0)
+    assert not np.allclose(default.q, new_run.q), "K_P is used (default 100, not 30)"
+    with pytest.raises(InputError, match="not both"):
+        track(ur5, t, P, R, V, q0=q0, K=30.0, K_P=30.0)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf, "1", [1.0]])
+def test_bad_step_size(ur5, bad):
+    with pytest.raises(InputError, match="step_size"):
+        solve(ur5, np.eye(4), step_size=bad)
+
+
+@pytest.mark.parametrize("bad", [-1.0, math.nan, math.inf, "x", [1.0, 2.0, 3.0], 1j])
+def test_bad_tracking_gains(panda, bad):
+    t, P, R, V, _ = _line(panda, PANDA_START, np.array([0.0, 0.1, 0.0]), N=11)
+    with pytest.raises(InputError, match="K_P"):
+        track(panda, t, P, R, V, q0=PANDA_START, K_P=bad)
+    with pytest.raises(InputError, match="K_D"):
+        track(panda, t, P, R, V, q0=PANDA_START, K_D=bad)

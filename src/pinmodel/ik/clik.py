@@ -5,15 +5,22 @@
 drives the iteration). ``dq`` is, with J the geometric Jacobian in the base frame
 (J_A for Euler-angle errors):
 
-* ``"pinv"``: dq = J^+ K e + (I - J^+ J) qd_0 (book eq. 3.70, one step of unit time);
-* ``"dls"``: damped least squares dq = J^T (J J^T + k^2 I)^{-1} K e (eq. 3.59), with
+* ``"pinv"``: dq = lambda J^+ e + (I - J^+ J) qd_0 (book eq. 3.70 over one step of unit
+  time: lambda = 1 is Newton's step);
+* ``"dls"``: damped least squares dq = lambda J^T (J J^T + k^2 I)^{-1} e (eq. 3.59), with
   k^2 = k_max^2 (1 - (sigma_min / eps)^2) when the smallest singular value sigma_min of J falls
   below eps, else 0 (damping that grows only near singularities);
-* ``"transpose"``: dq = alpha J^T K e (eq. 3.72), with the step alpha that minimises the
+* ``"transpose"``: dq = lambda alpha J^T e (eq. 3.72), with the step alpha that minimises the
   linearised error, alpha = (e^T J J^T e) / ||J J^T e||^2.
 
+lambda is ``step_size`` [-], a pure number: an iteration has no time, so it is not the book's
+gain K [1/s] of eq. 3.70. :func:`track` integrates the same law in time and takes the gains
+``K_P`` [1/s] (and ``K_D`` [1/s] for the second order).
+
 Orientation errors (book sec. 3.7.3): ``"log"`` theta r (the exact logarithm of R_d R_e^T; the
-default: no spurious zero), ``"angle_axis"`` r sin(theta) (eq. 3.87), ``"quaternion"``
+default of both :func:`solve` and :func:`track`: it vanishes only at R_e = R_d, while
+r sin(theta) also vanishes at theta = pi, and it equals the residual the solver stops on),
+``"angle_axis"`` r sin(theta) (eq. 3.87), ``"quaternion"``
 eta_e eps_d - eta_d eps_e - S(eps_d) eps_e (eq. 3.91), ``"zyz"`` / ``"rpy"``
 phi_d - phi_e with J_A (eq. 3.85).
 """
@@ -21,6 +28,7 @@ phi_d - phi_e with J_A (eq. 3.85).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -65,6 +73,21 @@ class CLIKResult:
     attempts: int = 1
 
 
+def _renamed(old: str, old_value: Any, new: str, new_value: Any, default: Any) -> Any:
+    """The value of a keyword renamed from ``old`` to ``new``: ``old`` still works for one
+    release, with a DeprecationWarning that names ``new``; both at once is an error."""
+    if old_value is None:
+        return default if new_value is None else new_value
+    if new_value is not None:
+        raise InputError(f"give {new}= only ({old}= is its deprecated name), not both")
+    warnings.warn(
+        f"{old}= is deprecated and will be removed in the next release: use {new}=",
+        DeprecationWarning,
+        stacklevel=3,
+    )
+    return old_value
+
+
 def _target(target: Any) -> tuple[FloatArray, FloatArray]:
     """(p_d, R_d) from a 4x4 transform or a (p, R) pair, checked."""
     if isinstance(target, tuple) and len(target) == 2:
@@ -107,7 +130,7 @@ class _Problem:
     R_d: FloatArray
     method: str
     orientation: str
-    gain: float
+    step_size: float
     damping: float
     eps: float
     null_space: Objective | None
@@ -167,7 +190,7 @@ class _Problem:
             e_o = e_log
         else:
             e_o = _orientation_error(self.R_d, R_e, self.orientation)
-        e = self.gain * np.concatenate([e_p, e_o])
+        e = np.concatenate([e_p, e_o])
         if self.method == "transpose":
             JJte = J @ (J.T @ e)
             denom = float(JJte @ JJte)
@@ -190,6 +213,7 @@ class _Problem:
                 dq = J.T @ llt.solve(e)
             else:  # singular J J^T (pinv at a singularity): least squares
                 dq = np.asarray(np.linalg.lstsq(J, e, rcond=None)[0], dtype=np.float64)
+        dq = self.step_size * dq
         if self.null_space is not None:
             qd0 = self.k0 * self.null_space.gradient(q)
             dq = dq + qd0 - np.linalg.pinv(J) @ (J @ qd0)
@@ -256,7 +280,7 @@ def solve(
     frame: str | None = None,
     tol: float = 1e-10,
     max_iter: int = 30,
-    gain: float = 1.0,
+    step_size: float | None = None,
     damping: float = 0.05,
     eps: float = 0.05,
     null_space: Objective | None = None,
@@ -264,6 +288,7 @@ def solve(
     restarts: int = 0,
     seed: int | np.random.Generator | None = None,
     respect_limits: bool = True,
+    gain: float | None = None,
 ) -> CLIKResult:
     """Inverse kinematics by CLIK: a q with T_b^e(q) = target (see module docstring).
 
@@ -277,7 +302,9 @@ def solve(
         tol: Residual ||[p_d - p_e; theta r]|| accepted [m, rad].
         max_iter: Iterations per attempt (an attempt within 1e-4 of the target may run 5x
             longer before giving way to a restart).
-        gain: K, the error gain of one step (1 is Newton's step for pinv).
+        step_size: lambda [-], the fraction of the method's step taken at each iteration,
+            default 1 (Newton's step for "pinv" and "dls"); in (0, 2) for a contraction near
+            a regular solution. Not a gain in [1/s]: see :func:`track` for those.
         damping: k_max, the largest damping of "dls".
         eps: Smallest singular value below which "dls" starts damping.
         null_space: A secondary objective w(q) (:mod:`pinmodel.ik.objectives`) to increase in
@@ -286,18 +313,29 @@ def solve(
         restarts: Random restarts within the joint limits after a failed attempt.
         seed: Seed of the restarts' generator.
         respect_limits: Clip each iterate into the joint limits.
+        gain: Deprecated name of ``step_size`` (one release, with a DeprecationWarning).
 
     Returns:
         A :class:`CLIKResult`; an unreachable target gives ``success=False`` and a reason.
+
+    Raises:
+        InputError: An unknown method or orientation, a tolerance, step size, damping or eps
+            that is not a finite number > 0, or both ``step_size`` and ``gain``.
     """
+    step_size = _renamed("gain", gain, "step_size", step_size, 1.0)
     if method not in METHODS:
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
     if orientation not in ORIENTATIONS:
         raise InputError(
             f"orientation must be one of {', '.join(ORIENTATIONS)}; got {orientation!r}"
         )
-    for name, value in (("tol", tol), ("gain", gain), ("damping", damping), ("eps", eps)):
-        if not (math.isfinite(value) and value > 0.0):
+    for name, value in (
+        ("tol", tol),
+        ("step_size", step_size),
+        ("damping", damping),
+        ("eps", eps),
+    ):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
             raise InputError(f"{name} must be a finite number > 0, got {value!r}")
     if max_iter < 1 or restarts < 0:
         raise InputError(f"max_iter must be >= 1 and restarts >= 0, got {max_iter}, {restarts}")
@@ -316,7 +354,7 @@ def solve(
         R_d,
         method,
         orientation,
-        gain,
+        float(step_size),
         damping,
         eps,
         null_space,
@@ -355,6 +393,18 @@ class TrackingResult:
     e: FloatArray
 
 
+def _gain(value: Any, name: str) -> FloatArray:
+    """A gain of :func:`track` as 6 finite entries >= 0 [1/s or 1/s^2]."""
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+        out = np.broadcast_to(arr, (6,)) if arr.ndim <= 1 else None
+    except (TypeError, ValueError):
+        out = None
+    if out is None or not (np.isfinite(out).all() and (out >= 0.0).all()):
+        raise InputError(f"{name} must be a finite number >= 0 or 6 of them, got {value!r}")
+    return out
+
+
 def track(
     robot: Any,
     t: ArrayLike,
@@ -363,8 +413,8 @@ def track(
     v_d: ArrayLike,
     *,
     q0: ArrayLike,
-    K: float | ArrayLike = 100.0,
-    orientation: str = "angle_axis",
+    K_P: float | ArrayLike | None = None,
+    orientation: str = "log",
     null_space: Objective | None = None,
     k0: float = 1.0,
     second_order: bool = False,
@@ -372,33 +422,45 @@ def track(
     K_D: float | ArrayLike = 20.0,
     frame: str | None = None,
     damping: float = 0.0,
+    K: float | ArrayLike | None = None,
 ) -> TrackingResult:
     """Track an operational-space trajectory by CLIK, integrated with a fixed step.
 
-    First order (book eq. 3.70): qd = J^+ (v_d + K e) + (I - J^+ J) qd_0, then
-    q_{k+1} = q_k + dt qd_k. Second order (book eq. 3.102, with J_dot):
-    qdd = J^+ (a_d + K_D (v_d - J qd) + K e - J_dot qd) + (I - J^+ J) qdd_0, integrated
-    semi-implicitly (qd first, then q), with qdd_0 = k0 (dw/dq)^T - K_D qd_0-damping.
+    First order (book eq. 3.70, K = K_P): qd = J^+ (v_d + K_P e) + (I - J^+ J) qd_0, then
+    q_{k+1} = q_k + dt qd_k; with a constant reference the error obeys de/dt = -K_P e.
+    Second order (book eq. 3.102, with J_dot):
+    qdd = J^+ (a_d + K_D (v_d - J qd) + K_P e - J_dot qd) + (I - J^+ J) qdd_0, integrated
+    semi-implicitly (qd first, then q), with qdd_0 = k0 (dw/dq)^T - mean(K_D) qd (null-space
+    damping); the error obeys e'' + K_D e' + K_P e = 0 (the defaults K_P = 100, K_D = 20 put
+    both poles at -10 1/s).
 
     Args:
         t: Time samples, shape (N,) [s], increasing.
         p_d: Desired positions, shape (N, 3) [m]; R_d: orientations, (N, 3, 3).
         v_d: Desired twist [pdot_d; omega_d], shape (N, 6), base frame.
         q0: Initial configuration, shape (n,).
-        K: Error gain (scalar or 6 entries) [1/s]; for second order, the position gain K_P
-            [1/s^2].
-        orientation: "angle_axis" (eq. 3.87), "log" or "quaternion" error.
+        K_P: Pose-error gain (scalar or 6 entries), default 100: [1/s] for the first order
+            (the error's time constant is 1/K_P), [1/s^2] for the second order. The explicit
+            integration needs K_P dt < 2 (first order).
+        orientation: "log" (theta r, the default, as :func:`solve`), "angle_axis"
+            (r sin(theta), eq. 3.87) or "quaternion" (eq. 3.91) error.
         null_space: Secondary objective for the null-space term, or None.
         k0: Null-space gain.
         second_order: Use the second-order algorithm (needs ``a_d``).
         a_d: Desired acceleration [pddot_d; omegadot_d], shape (N, 6).
-        K_D: Velocity-error gain of the second-order algorithm [1/s].
+        K_D: Velocity-error gain of the second-order algorithm (scalar or 6 entries) [1/s].
         frame: Frame to move (default the end effector).
         damping: Damping k of J^+ = J^T (J J^T + k^2 I)^{-1} (0: the pseudo-inverse).
+        K: Deprecated name of ``K_P`` (one release, with a DeprecationWarning).
 
     Returns:
         A :class:`TrackingResult`.
+
+    Raises:
+        InputError: Bad shapes or non-finite samples, an unknown orientation, gains that are
+            not finite and >= 0 with 1 or 6 entries, or both ``K_P`` and ``K``.
     """
+    K_P = _renamed("K", K, "K_P", K_P, 100.0)
     if orientation not in ("angle_axis", "log", "quaternion"):
         raise InputError(f"orientation must be angle_axis, log or quaternion; got {orientation!r}")
     t_arr = np.asarray(t, dtype=np.float64)
@@ -420,8 +482,8 @@ def track(
             raise InputError(f"a_d must be finite with shape {(N, 6)}, got {A.shape}")
     q = as_array(q0, robot.n, "q0").copy()
     robot.frame_id(frame)  # an unknown frame fails here, before the loop
-    K_arr = np.broadcast_to(np.asarray(K, dtype=np.float64), (6,))
-    KD_arr = np.broadcast_to(np.asarray(K_D, dtype=np.float64), (6,))
+    K_arr = _gain(K_P, "K_P")
+    KD_arr = _gain(K_D, "K_D")
     n = robot.n
     Q = np.empty((N, n))
     QD = np.zeros((N, n))

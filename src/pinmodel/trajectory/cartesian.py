@@ -476,7 +476,7 @@ def to_joint(
                 f"to_joint: the first sample (t = {ts[0]:.6g} s, p = {P[0]}) is not reached "
                 f"from q0: {first.reason}"
             )
-        run = ik.track(robot, ts, P, Rs, V, q0=first.q, K=K, second_order=True, a_d=A, K_D=K_D)
+        run = ik.track(robot, ts, P, Rs, V, q0=first.q, K_P=K, second_order=True, a_d=A, K_D=K_D)
         if not refine:
             J = robot.J(run.q)
             Jd = robot.J_dot(run.q, run.qd)
