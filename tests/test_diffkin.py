@@ -300,6 +300,112 @@ def test_find_singularities_sigma_min_is_the_task_jacobians(robots, rng):
         assert_close(p.sigma_min, np.linalg.svd(robot.J(p.q), compute_uv=False)[-1], 1e-14)
 
 
+def _scaled(table, s: float):
+    """A copy of a DH table with every length times s (kinematics only): a, d, the prismatic
+    offsets and strokes, and the base and tool translations."""
+    from dataclasses import replace
+
+    from pinmodel.dh.table import JointType
+
+    rows = []
+    for row in table.rows:
+        row = replace(row, a=s * row.a, d=s * row.d, inertial=None, motor=None, friction=None)
+        if row.joint_type is JointType.PRISMATIC:
+            lim = row.limits
+            assert lim is not None
+            row = replace(
+                row,
+                offset=s * row.offset,
+                limits=replace(lim, lower=s * lim.lower, upper=s * lim.upper),
+            )
+        rows.append(row)
+    T_base, T_tool = table.T_base.copy(), table.T_tool.copy()
+    T_base[:3, 3] *= s
+    T_tool[:3, 3] *= s
+    return replace(table, rows=tuple(rows), T_base=T_base, T_tool=T_tool)
+
+
+def _prismatic(table) -> list[int]:
+    from pinmodel.dh.table import JointType
+
+    return [i for i, r in enumerate(table.rows) if r.joint_type is JointType.PRISMATIC]
+
+
+def _length_from_table(table) -> float:
+    """L from the DH rows: joint i+1 sits at DH frame i (standard: |o_i - o_{i-1}| =
+    sqrt(a_i^2 + d_i^2)) or on frame i+1 (modified: row i+1 holds a_i, d_{i+1}), the last joint
+    reaches the end effector through the tool; a prismatic row counts its offset as d, plus its
+    stroke."""
+    prismatic = _prismatic(table)
+
+    def link(i: int) -> float:
+        r = table.rows[i]
+        return math.hypot(r.a, r.offset if i in prismatic else r.d)
+
+    n = table.n
+    stroke = sum(
+        max(abs(table.rows[i].limits.lower), abs(table.rows[i].limits.upper)) for i in prismatic
+    )
+    if table.convention is dk.Convention.STANDARD:
+        last = (table.A(n, 0.0) @ table.T_tool)[:3, 3]
+        return sum(link(i) for i in range(n - 1)) + float(np.linalg.norm(last)) + stroke
+    tool = float(np.linalg.norm(table.T_tool[:3, 3]))
+    return sum(link(i) for i in range(1, n)) + tool + stroke
+
+
+@pytest.mark.parametrize("name", ["anthropomorphic_wrist", "puma560", "ur5", "stanford", "panda"])
+def test_characteristic_length_from_the_dh_table(name):
+    table = load_dh(name)
+    L = dk.characteristic_length(Robot.from_dh(table))
+    assert_close(L, _length_from_table(table), 0.0, 1e-12, what=f"{name}: L")
+    assert_close(dk.characteristic_length(Robot.from_dh(_scaled(table, 10.0))), 10 * L, 0, 1e-12)
+
+
+_SCAN_ROBOTS = ["two_link_planar", "anthropomorphic_wrist", "puma560", "ur5", "stanford", "panda"]
+
+
+@pytest.mark.parametrize("name", _SCAN_ROBOTS)
+@pytest.mark.parametrize("task", ["position", "full"])
+def test_find_singularities_is_unit_free(name, task, rng):
+    """A copy of the arm with every length times 10 reports the same singular samples, with
+    the same dimensionless sigma_min. The dimensionless sigma_min is checked against NumPy's
+    SVD of Pinocchio's J with the position rows divided by L (from the DH table) and the
+    prismatic columns multiplied by it; the raw sigma_min against the SVD of J's task rows."""
+    table = load_dh(name)
+    robot, big = Robot.from_dh(table), Robot.from_dh(_scaled(table, 10.0))
+    n = robot.n
+    q_a, q_b = robot.random_q(seed=rng), robot.random_q(seed=rng)
+    crossing = 1 if n == 2 else 4  # theta2 (planar) or joint 5 crosses 0: a singular sample
+    q_a[crossing], q_b[crossing] = -0.5, 0.5
+    Q = q_a + np.linspace(0.0, 1.0, 101)[:, None] * (q_b - q_a)
+    Q_big = Q.copy()
+    Q_big[:, _prismatic(table)] *= 10.0  # the same motion of the scaled prismatic joints [m]
+
+    rows = dk.TASKS[task]
+    L = _length_from_table(table)
+    J = robot.J(Q)
+    J_hat = J.copy()
+    J_hat[:, :3] /= L
+    J_hat[:, :, _prismatic(table)] *= L
+    sigma_hat = np.linalg.svd(J_hat[:, rows], compute_uv=False)[:, -1]
+    # J_P of a 6-joint arm at the flange rarely loses rank, nor the full J of the planar arm:
+    # a threshold that the path's minimum passes
+    threshold = max(0.05, 1.01 * sigma_hat.min())
+
+    found = dk.find_singularities(robot, Q, threshold=threshold, task=task)
+    found_big = dk.find_singularities(big, Q_big, threshold=threshold, task=task)
+    assert found, f"{name}: the path has a sample below the threshold"
+    assert int(np.argmin(sigma_hat)) in [p.index for p in found]
+    assert [p.index for p in found_big] == [p.index for p in found]
+    for p, p_big in zip(found, found_big, strict=True):
+        assert_close(p.sigma_min_normalised, sigma_hat[p.index], 1e-15, 1e-11, what="J_hat")
+        assert_close(p_big.sigma_min_normalised, p.sigma_min_normalised, 1e-15, 1e-9)
+        raw = np.linalg.svd(J[p.index, rows], compute_uv=False)[-1]
+        assert_close(p.sigma_min, raw, 1e-15, 1e-12, what="raw sigma_min")
+        if task == "position" and not _prismatic(table):
+            assert_close(p_big.sigma_min, 10.0 * p.sigma_min, 1e-14, 1e-9, what="raw [m] x 10")
+
+
 # -- classification --------------------------------------------------------------------------------
 def _singular_configs(name: str, rng: np.random.Generator) -> list[tuple[np.ndarray, Singularity]]:
     rows = load_dh(name).rows

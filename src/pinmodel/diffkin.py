@@ -19,7 +19,9 @@ with U (m, m) and V (n, n) orthogonal. From it:
   that need no joint torque and N(J) the joint velocities that do not move the end effector.
 
 On a :class:`~pinmodel.robot.Robot` and a path, :func:`find_singularities` scans sigma_min along
-a trajectory. For the book's arms, :func:`classify_singularity` names the singularity from the
+a trajectory, of the dimensionless Jacobian (lengths divided by the robot's
+:func:`characteristic_length`), so that its threshold does not depend on the unit or the size of
+the arm. For the book's arms, :func:`classify_singularity` names the singularity from the
 DH table's geometry (sec. 3.3.1-3.3.3): elbow, shoulder, wrist.
 
 Conventions:
@@ -35,7 +37,8 @@ Conventions:
 * Every array returned is fresh (owned by the caller); the arrays inside the frozen dataclasses
   are read-only.
 
-The module never imports Pinocchio: a Robot is used only through its public methods.
+The module never imports Pinocchio: a Robot is used only through its public methods and the
+attributes of its public ``model``.
 """
 
 from __future__ import annotations
@@ -65,6 +68,7 @@ __all__ = [
     "Singularity",
     "Structure",
     "Task",
+    "characteristic_length",
     "classify_singularity",
     "condition_number",
     "find_singularities",
@@ -541,15 +545,66 @@ class SingularPoint:
     Attributes:
         index: Index of the sample in the path.
         q: Joint variables of the sample, shape (n,) [rad or m].
-        sigma_min: Smallest singular value sigma_k of the task Jacobian there [units of J].
+        sigma_min: Smallest singular value sigma_k of the task block of J there [units of J:
+            m/rad for the position rows of a revolute arm; mixed for ``"full"``].
+        sigma_min_normalised: sigma_k of the dimensionless task Jacobian (see
+            :func:`find_singularities`), the value compared with the threshold [-].
     """
 
     index: int
     q: FloatArray
     sigma_min: float
+    sigma_min_normalised: float = math.nan
 
     def __iter__(self) -> Iterator[Any]:
         return iter((self.index, self.q, self.sigma_min))
+
+
+def _is_prismatic(shortname: str) -> bool:
+    """Pinocchio's joint short names: JointModelPX/PY/PZ, JointModelPrismaticUnaligned."""
+    return shortname.removeprefix("JointModel").startswith("P")
+
+
+def characteristic_length(robot: Robot, frame: str | None = None) -> float:
+    """L [m]: the length of the chain from joint 1 to ``frame``, the length unit of the
+    dimensionless Jacobian of :func:`find_singularities`.
+
+    L = sum of the distances between consecutive joint origins on the path from the first
+    joint to the frame and from the last joint to the frame (constant for revolute joints:
+    for a DH table, sum_i sqrt(a_i^2 + d_i^2) over the rows after the first, plus the tool),
+    plus the stroke max(|lower|, |upper|) of each prismatic joint. It scales with the robot: a
+    copy with every length times s has L times s. A chain of no length (a wrist alone) has
+    L = 1 m, its J_P being zero anyway.
+
+    Args:
+        robot: The robot.
+        frame: The frame at the end of the chain; default the end effector.
+
+    Returns:
+        L > 0 [m].
+    """
+    model = robot.model
+    fid = robot.frame_id(frame)
+    joint = int(model.frames[fid].parentJoint)
+    total = float(np.linalg.norm(model.frames[fid].placement.translation))
+    while joint > 0:
+        parent = int(model.parents[joint])
+        if parent > 0:  # the first joint's place in the base moves the whole arm: no length
+            total += float(np.linalg.norm(model.jointPlacements[joint].translation))
+        if _is_prismatic(model.joints[joint].shortname()):
+            v = model.joints[joint].idx_v
+            total += max(abs(float(robot.lower[v])), abs(float(robot.upper[v])))
+        joint = parent
+    return total if total > 0.0 and math.isfinite(total) else 1.0
+
+
+def _prismatic_columns(robot: Robot) -> list[int]:
+    model = robot.model
+    return [
+        int(model.joints[j].idx_v)
+        for j in range(1, model.njoints)
+        if _is_prismatic(model.joints[j].shortname())
+    ]
 
 
 def find_singularities(
@@ -561,8 +616,15 @@ def find_singularities(
 ) -> list[SingularPoint]:
     """Scan a joint path for singularities of the task Jacobian (book sec. 3.3).
 
-    sigma_min(k) = sigma_min of the task block of J(q_k) (k = min(m, n) singular values) is
-    computed at each sample; a sample is reported where sigma_min < ``threshold`` and is a local
+    sigma_min(k) = sigma_min of the task block of the dimensionless Jacobian
+
+        J_hat = diag(I_3 / L, I_3) J diag(c),   c_j = L for a prismatic joint, 1 for a revolute,
+
+    (k = min(m, n) singular values), with L the :func:`characteristic_length` of the chain [m]:
+    the position rows become [m/s per L/s], prismatic velocities are counted in L/s, so every
+    entry is a pure number and a copy of the robot with every length times s has the same
+    J_hat, hence the same singular samples. sigma_min(k) is computed at each sample; a sample
+    is reported where sigma_min < ``threshold`` and is a local
     minimum: sigma_min(k) < sigma_min(k - 1) and sigma_min(k) <= sigma_min(k + 1) (an end of the
     path needs only its one neighbour; on a plateau the first sample is reported). Every run of
     samples below the threshold therefore yields at least one point, its minimum; a path that
@@ -575,13 +637,16 @@ def find_singularities(
     Args:
         robot: The robot (J is its geometric Jacobian in the base frame).
         Q: Path, shape (N, n) [rad or m].
-        threshold: sigma_min below which a sample counts as near-singular, > 0 [units of the
-            task Jacobian: m for position rows of a revolute arm, 1 for orientation rows].
+        threshold: sigma_min of the dimensionless task Jacobian J_hat below which a sample
+            counts as near-singular, > 0 [-] (for the position rows of a revolute arm this is
+            sigma_min(J_P) / L; about the sine of the angle by which the arm is off the
+            singularity).
         task: ``"position"`` (J_P, default), ``"orientation"`` (J_O) or ``"full"``.
         frame: Frame whose Jacobian is used; default the end effector.
 
     Returns:
-        The singular samples in path order, as (index, q, sigma_min).
+        The singular samples in path order, as (index, q, sigma_min), with
+        ``sigma_min_normalised`` the value compared with the threshold.
     """
     task_checked = _check_task(task)
     if task_checked is None:
@@ -596,7 +661,14 @@ def find_singularities(
     if path.ndim != 2:
         raise InputError(f"Q must be a path of shape (N, {robot.n}), got shape {path.shape}")
     J = np.asarray(robot.J(path, frame))
-    sigma = _svals(J[:, TASKS[task_checked], :])[:, -1]
+    length = characteristic_length(robot, frame)
+    J_hat = J.copy()
+    J_hat[:, :3, :] /= length
+    prismatic = _prismatic_columns(robot)
+    if prismatic:
+        J_hat[:, :, prismatic] *= length
+    rows = TASKS[task_checked]
+    sigma = _svals(J_hat[:, rows, :])[:, -1]
     N = sigma.shape[0]
     found = []
     for k in range(N):
@@ -607,7 +679,8 @@ def find_singularities(
             continue
         if k + 1 < N and not s <= sigma[k + 1]:
             continue
-        found.append(SingularPoint(k, path[k].copy(), float(s)))
+        raw = float(_svals(J[k, rows, :])[-1])
+        found.append(SingularPoint(k, path[k].copy(), raw, float(s)))
     return found
 
 
