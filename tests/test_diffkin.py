@@ -472,12 +472,39 @@ def test_classify_by_table_and_structure():
     assert dk.classify_singularity(table, [0.1, 0.2, 0.0]) is Singularity.ELBOW
     assert dk.identify_structure(table) is Structure.ANTHROPOMORPHIC_ARM
     assert dk.identify_structure("two_link_lagrange") is Structure.TWO_LINK_PLANAR
-    for other in ("panda", "puma560", "ur5", "stanford"):
-        assert dk.identify_structure(other) is Structure.UNKNOWN
+    assert dk.identify_structure("puma560") is Structure.OFFSET_ANTHROPOMORPHIC_WRIST
+    assert dk.identify_structure("ur5") is Structure.PARALLEL_AXES_WRIST
+    for other, why in (("panda", "modified DH convention"), ("stanford", "joint 3 is prismatic")):
+        match = dk.match_structure(other)
+        assert match.structure is Structure.UNKNOWN
+        assert why in match.reason
         n = load_dh(other).n
         assert dk.classify_singularity(other, np.zeros(n)) is Singularity.UNKNOWN
     assert Structure.UNKNOWN.task is None
     assert Structure.SPHERICAL_WRIST.task == "orientation"
+    assert Structure.PARALLEL_AXES_WRIST.task == "full"
+
+
+def test_unknown_structures_name_the_parameter():
+    """The reason names the row, the field and its value for each candidate structure."""
+    from dataclasses import replace
+
+    ur5 = load_dh("ur5")
+    rows = list(ur5.rows)
+    rows[4] = replace(rows[4], alpha=0.3)  # alpha5 neither 0 nor 90 deg
+    match = dk.match_structure(replace(ur5, rows=tuple(rows)))
+    assert match.structure is Structure.UNKNOWN
+    assert "(PUMA 560)" in match.reason
+    assert "row 3: alpha3 = 0 deg: z2 is not perpendicular to z3" in match.reason
+    assert "row 5: alpha5 = 17.1887 deg: z4 is not perpendicular to z5" in match.reason
+    extra = replace(ur5.rows[-1], name="link7", joint_name="joint7")
+    seven = dk.match_structure(replace(ur5, rows=(*ur5.rows, extra)))
+    assert "7 joints" in seven.reason
+    planar = load_dh("two_link_planar")
+    bent = replace(planar, rows=(replace(planar.rows[0], alpha=0.5), planar.rows[1]))
+    assert (
+        "row 1: alpha1 = 28.6479 deg: z0 is not parallel to z1" in dk.match_structure(bent).reason
+    )
 
 
 def test_decoupling_at_the_wrist_point(robots, rng):
@@ -580,3 +607,78 @@ def test_results_are_fresh_and_inputs_untouched(robots):
     # lists and integer matrices are accepted
     assert dk.rank([[1, 0], [0, 1]]) == 2
     assert dk.manipulability([[2, 0, 0], [0, 3, 0]]) == 6.0
+
+
+def _offset_arm_singular_thetas(name: str, rng: np.random.Generator):
+    """theta (not q) at the closed-form singular conditions, derived by hand from the DH
+    matrices (standard DH, alpha1 = pi/2):
+
+    * PUMA 560 (alpha2 = 0, alpha3 = -pi/2, wrist point o4): seen in frame 2 the forearm is
+      p_W - o2 = (a3 c3 - d4 s3, a3 s3 + d4 c3, d3) and the upper arm (a2, 0, 0), so ELBOW is
+      a3 s3 + d4 c3 = 0; the x1 coordinate of p_W is a2 c2 + a3 c23 - d4 s23 (SHOULDER when
+      0); WRIST at s5 = 0.
+    * UR (alpha2 = alpha3 = 0, alpha4 = pi/2, alpha5 = -pi/2): ELBOW s3 = 0, WRIST s5 = 0,
+      SHOULDER a2 c2 + a3 c23 + d5 s234 = 0 (the x1 coordinate of o5).
+    """
+    rows = load_dh(name).rows
+    E, S, W = Singularity.ELBOW, Singularity.SHOULDER, Singularity.WRIST
+    r = rng.uniform(-np.pi, np.pi, size=6)
+    a2, a3 = rows[1].a, rows[2].a
+    th3 = r[2]
+    c3, s3 = math.cos(th3), math.sin(th3)
+    out = []
+    if name == "puma560":
+        d4 = rows[3].d
+        for elbow in (math.atan2(-d4, a3), math.atan2(-d4, a3) + np.pi):
+            out.append((np.array([r[0], r[1], elbow, *r[3:]]), E))
+        # (a2 + a3 c3 - d4 s3) c2 - (a3 s3 + d4 c3) s2 = 0
+        shoulder = math.atan2(a2 + a3 * c3 - d4 * s3, a3 * s3 + d4 * c3)
+        for th2 in (shoulder, shoulder + np.pi):
+            out.append((np.array([r[0], th2, th3, *r[3:]]), S))
+    else:
+        d5 = rows[4].d
+        for elbow in (0.0, np.pi):
+            out.append((np.array([r[0], r[1], elbow, *r[3:]]), E))
+        # (a2 + a3 c3) c2 - a3 s3 s2 = -d5 sin(phi), phi = theta2 + theta3 + theta4
+        phi = r[3]
+        A, B = a2 + a3 * c3, -a3 * s3
+        base = math.atan2(B, A)
+        half = math.acos(-d5 * math.sin(phi) / math.hypot(A, B))
+        for th2 in (base + half, base - half):
+            out.append((np.array([r[0], th2, th3, phi - th2 - th3, r[4], r[5]]), S))
+    for wrist in (0.0, np.pi):
+        out.append((np.array([*r[:4], wrist, r[5]]), W))
+    out.append((np.array([r[0], r[1], out[0][0][2], r[3], 0.0, r[5]]), E | W))
+    return out
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5"])
+def test_classify_offset_arms_cross_checked_by_pinocchio(name, rng):
+    """PUMA 560 and UR5: at the closed-form singular configurations the classifier (geometry
+    of the DH frames, NumPy) returns the flag and sigma_min of Pinocchio's J is < 1e-9 (it is
+    ~1e-16: the closed form is exact); 1e-3 rad away NONE and sigma_min > 1e-9 (it may grow
+    only quadratically there, ~1e-7), and at random configurations NONE and sigma_min > 1e-6."""
+    table = load_dh(name)
+    robot = Robot.from_dh(name)
+    offsets = np.array([row.offset for row in table.rows])
+    for _ in range(5):
+        for theta, kind in _offset_arm_singular_thetas(name, rng):
+            q = theta - offsets
+            assert dk.classify_singularity(name, q) == kind, (q, kind)
+            sigma = np.linalg.svd(robot.J(q), compute_uv=False)
+            assert sigma[-1] < 1e-9, (q, kind, sigma)
+            assert dk.classify_singularity(name, q + 1e-3) is Singularity.NONE
+            assert np.linalg.svd(robot.J(q + 1e-3), compute_uv=False)[-1] > 1e-9
+    Q = rng.uniform(-np.pi, np.pi, size=(200, 6))
+    assert dk.classify_singularity(name, Q) == [Singularity.NONE] * 200
+    assert np.linalg.svd(robot.J(Q), compute_uv=False)[:, -1].min() > 1e-6
+
+
+def test_classify_tol_is_unit_free(rng):
+    """The same flags for a copy of the PUMA 560 with every length times 10 (tol is a sine)."""
+    table = load_dh("puma560")
+    big = _scaled(table, 10.0)
+    for _ in range(3):
+        for theta, _kind in _offset_arm_singular_thetas("puma560", rng):
+            for q in (theta, theta + 1e-7, theta + 1e-4):
+                assert dk.classify_singularity(big, q) == dk.classify_singularity(table, q)

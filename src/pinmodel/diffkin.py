@@ -67,6 +67,7 @@ __all__ = [
     "SingularPoint",
     "Singularity",
     "Structure",
+    "StructureMatch",
     "Task",
     "characteristic_length",
     "classify_singularity",
@@ -75,6 +76,7 @@ __all__ = [
     "force_ellipsoid",
     "identify_structure",
     "manipulability",
+    "match_structure",
     "null_space",
     "range_space",
     "rank",
@@ -686,7 +688,8 @@ def find_singularities(
 
 # -- classification for the book's arms --------------------------------------------------------
 class Singularity(enum.Flag):
-    """Kind of singularity of the book's arms (sec. 3.3); combinations with ``|``.
+    """Kind of singularity of the arms :func:`classify_singularity` knows (book sec. 3.3);
+    combinations with ``|``.
 
     Test with ``Singularity.ELBOW in result`` or ``result is Singularity.NONE`` (``NONE`` is
     the empty flag and is "in" every value).
@@ -695,24 +698,33 @@ class Singularity(enum.Flag):
     NONE = 0
     """Not singular (within the tolerance)."""
     ELBOW = enum.auto()
-    """The two links of the arm are aligned (two-link planar: s2 = 0; anthropomorphic arm:
-    s3 = 0, outstretched or folded)."""
+    """The upper arm and the forearm are aligned, seen along the elbow axis (two-link planar:
+    s2 = 0; anthropomorphic arm: s3 = 0, outstretched or folded; PUMA 560:
+    a3 s3 + d4 c3 = 0; UR: s3 = 0)."""
     SHOULDER = enum.auto()
-    """The wrist point lies on the axis z0 of joint 1 (anthropomorphic arm: p_x = p_y = 0)."""
+    """The wrist point lies in the plane of z0 and z1 (anthropomorphic arm: on the axis z0,
+    p_x = p_y = 0; with a shoulder offset d2 + d3, on the cylinder of that radius about z0;
+    UR: the point o5 instead of a wrist point)."""
     WRIST = enum.auto()
-    """Two axes of the spherical wrist are aligned (z3 parallel to z5: s5 = 0)."""
+    """The wrist axes lose a dimension: z3, z4, z5 coplanar for a spherical wrist (z3
+    parallel to z5: s5 = 0); UR: z5 parallel to the three parallel axes (s5 = 0)."""
     UNKNOWN = enum.auto()
-    """The table is not one of the structures the classifier knows (see :class:`Structure`)."""
+    """The table is not one of the structures the classifier knows (see :class:`Structure`
+    and :func:`match_structure` for the reason)."""
 
 
 class Structure(str, enum.Enum):
-    """Kinematic structures of the book that :func:`classify_singularity` recognises."""
+    """Kinematic structures that :func:`classify_singularity` recognises."""
 
     TWO_LINK_PLANAR = "two-link planar arm"
     THREE_LINK_PLANAR = "three-link planar arm"
     ANTHROPOMORPHIC_ARM = "anthropomorphic arm"
     SPHERICAL_WRIST = "spherical wrist"
     ANTHROPOMORPHIC_WRIST = "anthropomorphic arm with spherical wrist"
+    OFFSET_ANTHROPOMORPHIC_WRIST = (
+        "anthropomorphic arm with shoulder and elbow offsets and spherical wrist (PUMA 560)"
+    )
+    PARALLEL_AXES_WRIST = "arm with three parallel axes and an offset wrist (UR family)"
     UNKNOWN = "unknown structure"
 
     @property
@@ -720,7 +732,7 @@ class Structure(str, enum.Enum):
         """The task whose Jacobian loses rank at the structure's singularities: J_P at the
         origin of the last DH frame for the arms (``"position"``; the wrist point for the
         anthropomorphic arm), J_O for the wrist, the whole J for the planar three-link arm
-        (x, y and the rotation about z0) and the six-joint arm; None when unknown."""
+        (x, y and the rotation about z0) and the six-joint arms; None when unknown."""
         return _STRUCTURE_TASK[self]
 
 
@@ -730,6 +742,8 @@ _STRUCTURE_TASK: dict[Structure, Task | None] = {
     Structure.ANTHROPOMORPHIC_ARM: "position",
     Structure.SPHERICAL_WRIST: "orientation",
     Structure.ANTHROPOMORPHIC_WRIST: "full",
+    Structure.OFFSET_ANTHROPOMORPHIC_WRIST: "full",
+    Structure.PARALLEL_AXES_WRIST: "full",
     Structure.UNKNOWN: None,
 }
 
@@ -738,6 +752,20 @@ _STRUCT_EPS = 1e-9
 relative to the largest length of the table)."""
 
 TableLike = DHTable | str | Path
+
+
+@dataclass(frozen=True)
+class StructureMatch:
+    """The structure of a DH table and why.
+
+    Attributes:
+        structure: The recognised :class:`Structure`, or ``UNKNOWN``.
+        reason: For a known structure, its name; for ``UNKNOWN``, the parameters that rule out
+            each structure of the table's size (row, field and value).
+    """
+
+    structure: Structure
+    reason: str
 
 
 def _load_table(table: Any) -> DHTable:
@@ -750,9 +778,33 @@ def _load_table(table: Any) -> DHTable:
     )
 
 
-def _identify(table: DHTable) -> Structure:
-    if table.convention is not Convention.STANDARD or not all(r.is_revolute for r in table.rows):
-        return Structure.UNKNOWN
+_Check = list[tuple[bool, str]]
+
+
+def _first_failure(checks: _Check) -> str | None:
+    return next((why for ok, why in checks if not ok), None)
+
+
+def _identify(table: DHTable) -> StructureMatch:
+    n = table.n
+    if table.convention is not Convention.STANDARD:
+        return StructureMatch(
+            Structure.UNKNOWN,
+            f"the table uses the {table.convention.value} DH convention: the classifier reads "
+            "standard DH frames",
+        )
+    prismatic = [i + 1 for i, r in enumerate(table.rows) if not r.is_revolute]
+    if prismatic:
+        return StructureMatch(
+            Structure.UNKNOWN,
+            f"joint {prismatic[0]} is prismatic: the classifier knows revolute arms only",
+        )
+    if n not in (2, 3, 6):
+        return StructureMatch(
+            Structure.UNKNOWN,
+            f"{n} joints: the classifier knows arms of 2, 3 and 6 joints "
+            "(use find_singularities for the others)",
+        )
     rows = table.rows
     scale = max([1e-300] + [abs(r.a) for r in rows] + [abs(r.d) for r in rows])
 
@@ -765,50 +817,111 @@ def _identify(table: DHTable) -> Structure:
     def perpendicular(alpha: float) -> bool:
         return abs(math.cos(alpha)) <= _STRUCT_EPS
 
-    def shoulder_elbow(r1: Any, r2: Any) -> bool:  # joint 1 _|_ joint 2 at one point, 2 || 3
-        return zero(r1.a) and perpendicular(r1.alpha) and parallel(r2.alpha)
+    def length(i: int, name: str) -> str:
+        return f"row {i}: {name}{i} = {getattr(rows[i - 1], name):.6g} m"
 
-    n = table.n
-    if n in (2, 3) and parallel(rows[0].alpha) and not zero(rows[0].a) and not zero(rows[1].a):
+    def twist(i: int) -> str:
+        return f"row {i}: alpha{i} = {math.degrees(rows[i - 1].alpha):.6g} deg"
+
+    def shoulder_elbow() -> _Check:  # joint 1 _|_ joint 2 at one point, joint 2 || joint 3
+        return [
+            (zero(rows[0].a), length(1, "a") + " != 0: the axes z0 and z1 do not meet"),
+            (perpendicular(rows[0].alpha), twist(1) + ": z0 is not perpendicular to z1"),
+            (parallel(rows[1].alpha), twist(2) + ": z1 is not parallel to z2"),
+            (not zero(rows[1].a), length(2, "a") + ": no upper arm"),
+        ]
+
+    candidates: list[tuple[Structure, _Check]] = []
+    if n in (2, 3):
+        planar = [
+            (parallel(rows[0].alpha), twist(1) + ": z0 is not parallel to z1"),
+            (not zero(rows[0].a), length(1, "a") + ": no link 1"),
+            (not zero(rows[1].a), length(2, "a") + ": no link 2"),
+        ]
         if n == 2:
-            return Structure.TWO_LINK_PLANAR
-        if parallel(rows[1].alpha):
-            return Structure.THREE_LINK_PLANAR
+            candidates.append((Structure.TWO_LINK_PLANAR, planar))
+        else:
+            candidates.append(
+                (
+                    Structure.THREE_LINK_PLANAR,
+                    [*planar, (parallel(rows[1].alpha), twist(2) + ": z1 is not parallel to z2")],
+                )
+            )
     if n == 3:
         r1, r2, r3 = rows
-        if (
-            shoulder_elbow(r1, r2)
-            and zero(r2.d)
-            and not zero(r2.a)
-            and parallel(r3.alpha)
-            and zero(r3.d)
-            and not zero(r3.a)
-        ):
-            return Structure.ANTHROPOMORPHIC_ARM
-        axes_meet = zero(r1.a) and zero(r2.a) and zero(r2.d)
-        if axes_meet and not parallel(r1.alpha) and not parallel(r2.alpha):
-            return Structure.SPHERICAL_WRIST
+        arm = [
+            *shoulder_elbow(),
+            (zero(r2.d), length(2, "d") + " != 0: shoulder offset"),
+            (parallel(r3.alpha), twist(3) + ": z2 is not parallel to z3"),
+            (zero(r3.d), length(3, "d") + " != 0: offset"),
+            (not zero(r3.a), length(3, "a") + ": no forearm"),
+        ]
+        candidates.append((Structure.ANTHROPOMORPHIC_ARM, arm))
+        wrist = [
+            (
+                zero(r1.a) and zero(r2.a) and zero(r2.d),
+                "rows 1-2: a1, a2 or d2 != 0: the three axes do not meet at one point",
+            ),
+            (not parallel(r1.alpha), twist(1) + ": z0 is parallel to z1"),
+            (not parallel(r2.alpha), twist(2) + ": z1 is parallel to z2"),
+        ]
+        candidates.append((Structure.SPHERICAL_WRIST, wrist))
     if n == 6:
         r1, r2, r3, r4, r5, _ = rows
-        arm = (
-            shoulder_elbow(r1, r2)
-            and zero(r2.d)
-            and not zero(r2.a)
-            and zero(r3.a)
-            and zero(r3.d)
-            and perpendicular(r3.alpha)
-            and zero(r4.a)
-            and not zero(r4.d)
+        spherical_wrist = [
+            (perpendicular(r3.alpha), twist(3) + ": z2 is not perpendicular to z3"),
+            (not (zero(r3.a) and zero(r4.d)), "rows 3-4: a3 = d4 = 0: no forearm"),
+            (zero(r4.a), length(4, "a") + " != 0: z3 and z4 do not meet (no spherical wrist)"),
+            (zero(r5.a), length(5, "a") + " != 0: z4 and z5 do not meet (no spherical wrist)"),
+            (
+                zero(r5.d),
+                length(5, "d") + " != 0: z5 does not pass through o4 (no spherical wrist)",
+            ),
+            (not parallel(r4.alpha), twist(4) + ": z3 is parallel to z4"),
+            (not parallel(r5.alpha), twist(5) + ": z4 is parallel to z5"),
+        ]
+        offsets = zero(r2.d) and zero(r3.a) and zero(r3.d) and not zero(r4.d)
+        candidates.append(
+            (
+                Structure.ANTHROPOMORPHIC_WRIST
+                if offsets
+                else Structure.OFFSET_ANTHROPOMORPHIC_WRIST,
+                [*shoulder_elbow(), *spherical_wrist],
+            )
         )
-        wrist = zero(r5.a) and zero(r5.d) and not parallel(r4.alpha) and not parallel(r5.alpha)
-        if arm and wrist:
-            return Structure.ANTHROPOMORPHIC_WRIST
-    return Structure.UNKNOWN
+        parallel_axes = [
+            (parallel(r3.alpha), twist(3) + ": z2 is not parallel to z3 (not three parallel axes)"),
+            (not zero(r3.a), length(3, "a") + ": no forearm"),
+            (zero(r4.a), length(4, "a") + " != 0: z3 and z4 do not meet"),
+            (perpendicular(r4.alpha), twist(4) + ": z3 is not perpendicular to z4"),
+            (zero(r5.a), length(5, "a") + " != 0: z4 and z5 do not meet"),
+            (perpendicular(r5.alpha), twist(5) + ": z4 is not perpendicular to z5"),
+        ]
+        candidates.append((Structure.PARALLEL_AXES_WRIST, [*shoulder_elbow(), *parallel_axes]))
+    reasons = []
+    for structure, checks in candidates:
+        failure = _first_failure(checks)
+        if failure is None:
+            return StructureMatch(structure, structure.value)
+        article = "an" if structure.value[0] in "aeiou" else "a"
+        reasons.append(f"not {article} {structure.value}: {failure}")
+    return StructureMatch(Structure.UNKNOWN, "; ".join(reasons))
+
+
+def match_structure(table: TableLike) -> StructureMatch:
+    """The structure of a DH table (see :func:`identify_structure`) with the reason: for an
+    unknown one, the first parameter that rules out each structure of the table's size, e.g.
+    ``"row 5: d5 = 0.09465 m != 0: z5 does not pass through o4 (no spherical wrist)"``.
+
+    Args:
+        table: A DH table, a library robot name or a ``.toml`` path.
+    """
+    return _identify(_load_table(table))
 
 
 def identify_structure(table: TableLike) -> Structure:
-    """Recognise one of the book's structures in a DH table (standard convention, revolute
-    joints; offsets, d_1, the last row and the tool are free):
+    """Recognise a structure in a DH table (standard convention, revolute joints; offsets,
+    d_1, the last row and the tool are free):
 
     * two-link planar arm (sec. 2.9.1 without link 3): alpha_1 = 0, a_1, a_2 != 0;
     * three-link planar arm (Table 2.1): alpha_1 = alpha_2 = 0, a_1, a_2 != 0;
@@ -817,14 +930,20 @@ def identify_structure(table: TableLike) -> Structure:
     * spherical wrist (Table 2.4): a_1 = a_2 = d_2 = 0, alpha_1, alpha_2 not 0 or pi;
     * anthropomorphic arm with spherical wrist (Table 2.6): rows 1-2 as the anthropomorphic
       arm; a_3 = d_3 = 0, alpha_3 = +-pi/2; a_4 = 0, d_4 != 0; a_5 = d_5 = 0, alpha_4, alpha_5
-      not 0 or pi.
+      not 0 or pi;
+    * the same with offsets (PUMA 560): d_2, a_3, d_3 free (a shoulder offset d_2 + d_3 along
+      the parallel axes z1, z2, a forearm offset a_3), a_3 and d_4 not both 0;
+    * three parallel axes and an offset wrist (the UR family): a_1 = 0, alpha_1 = +-pi/2;
+      alpha_2 = alpha_3 = 0 (z1, z2, z3 parallel), a_2, a_3 != 0; a_4 = a_5 = 0,
+      alpha_4, alpha_5 = +-pi/2; d_2 ... d_5 free (the wrist axes need not meet).
 
-    Angles "0" accept pi (a flipped axis), within 1e-9.
+    Angles "0" accept pi (a flipped axis), within 1e-9. :func:`match_structure` says why a
+    table is ``UNKNOWN``.
 
     Args:
         table: A DH table, a library robot name or a ``.toml`` path.
     """
-    return _identify(_load_table(table))
+    return match_structure(table).structure
 
 
 def _unit_cross(u: FloatArray, w: FloatArray) -> float:
@@ -833,6 +952,12 @@ def _unit_cross(u: FloatArray, w: FloatArray) -> float:
     if nu == 0.0 or nw == 0.0:
         return 0.0
     return float(np.linalg.norm(np.cross(u, w))) / (nu * nw)
+
+
+def _coplanar(a: FloatArray, b: FloatArray, c: FloatArray) -> float:
+    """|a . (b x c)| for unit axes: 0 when they are coplanar (the sine of the angle between a
+    and c when b is perpendicular to both)."""
+    return abs(float(a @ np.cross(b, c)))
 
 
 def _classify_one(table: DHTable, structure: Structure, q: FloatArray, tol: float) -> Singularity:
@@ -849,22 +974,41 @@ def _classify_one(table: DHTable, structure: Structure, q: FloatArray, tol: floa
             found |= Singularity.ELBOW
         return found
     if structure is Structure.SPHERICAL_WRIST:
-        if _unit_cross(z[0], z[2]) <= tol:
+        if _coplanar(z[0], z[1], z[2]) <= tol:
             found |= Singularity.WRIST
         return found
-    # Anthropomorphic arm: joint 2 at o1, joint 3 at o2, wrist point p_W (book sec. 3.3.3:
-    # det J_P = -a2 a3 s3 (a2 c2 + a3 c23): elbow s3 = 0, shoulder p_x = p_y = 0).
-    p_W = o[3] if structure is Structure.ANTHROPOMORPHIC_ARM else o[4]
-    upper, fore = o[2] - o[1], p_W - o[2]
-    if _unit_cross(upper, fore) <= tol:
+    # Arms whose joint 1 meets joint 2 at right angles and whose joints 2 and 3 are parallel
+    # (z1 || z2). Seen along z1 the arm is planar: the columns of joints 2 and 3 of J_P at a
+    # point p are z1 x (p - o1), z1 x (p - o2), dependent when o1, o2, p are aligned in that
+    # view (ELBOW); they span the plane normal to z1, which holds the column z0 x (p - o1) of
+    # joint 1 when p lies in the plane of z0 and z1 (SHOULDER). p is the wrist point (o3 or o4)
+    # of the anthropomorphic arms: J at p is block lower-triangular (sec. 3.3.1), det J =
+    # det J11 det J22. For the UR family det J = a2 a3 s3 s5 (a2 c2 + a3 c23 + d5 s234): the
+    # elbow point is o3, the shoulder point o5.
+    z0, z1 = z[0], z[1]
+    if structure is Structure.ANTHROPOMORPHIC_ARM:
+        elbow_point = shoulder_point = o[3]
+    elif structure is Structure.PARALLEL_AXES_WRIST:
+        elbow_point, shoulder_point = o[3], o[5]
+    else:
+        elbow_point = shoulder_point = o[4]
+
+    def seen_along_z1(v: FloatArray) -> FloatArray:
+        return np.asarray(v - (v @ z1) * z1)
+
+    upper = seen_along_z1(o[2] - o[1])
+    if _unit_cross(upper, seen_along_z1(elbow_point - o[2])) <= tol:
         found |= Singularity.ELBOW
-    r = p_W - o[0]
-    off_axis = float(np.linalg.norm(r - (r @ z[0]) * z[0]))
-    reach = float(np.linalg.norm(upper) + np.linalg.norm(fore))
-    if off_axis <= tol * reach:
+    normal = np.cross(z0, z1)  # unit: z0 _|_ z1
+    off_plane = abs(float((shoulder_point - o[1]) @ normal))
+    reach = float(np.linalg.norm(upper) + np.linalg.norm(seen_along_z1(shoulder_point - o[2])))
+    if off_plane <= tol * reach:
         found |= Singularity.SHOULDER
-    if structure is Structure.ANTHROPOMORPHIC_WRIST and _unit_cross(z[3], z[5]) <= tol:
-        # det J = det J11 det J22 at the wrist point (sec. 3.3.1); det J22 = 0 iff z3 || z5
+    if structure is Structure.PARALLEL_AXES_WRIST:
+        if _unit_cross(z1, z[5]) <= tol:  # joint 6 parallel to joints 2-4: s5 = 0
+            found |= Singularity.WRIST
+    elif structure is not Structure.ANTHROPOMORPHIC_ARM and _coplanar(z[3], z[4], z[5]) <= tol:
+        # det J22 = det [z3 z4 z5] = 0 (sec. 3.3.2): z3 || z5 for perpendicular twists, s5 = 0
         found |= Singularity.WRIST
     return found
 
@@ -872,42 +1016,54 @@ def _classify_one(table: DHTable, structure: Structure, q: FloatArray, tol: floa
 def classify_singularity(
     table: TableLike, q: ArrayLike, tol: float = 1e-6
 ) -> Singularity | list[Singularity]:
-    """Name the singularity of one of the book's arms at q, from its DH table (sec. 3.3).
+    """Name the singularity of an arm at q from its DH table (book sec. 3.3).
 
-    Geometric conditions, with o_i, z_i the origin and z axis of DH frame i (the book's
-    closed forms in brackets):
+    Geometric conditions, with o_i, z_i the origin and z axis of DH frame i and "seen along
+    z1" the projection on the plane normal to z1 (the closed forms in brackets):
 
     * two- and three-link planar arm: ELBOW when links 1 and 2 are aligned [s2 = 0,
       det = a1 a2 s2];
     * anthropomorphic arm (wrist point p_W = o_3): ELBOW when the upper arm o_2 - o_1 and the
       forearm p_W - o_2 are aligned [s3 = 0], SHOULDER when p_W lies on the axis z0
       [a2 c2 + a3 c23 = 0, p_x = p_y = 0]; det J_P = -a2 a3 s3 (a2 c2 + a3 c23) (sec. 3.3.3);
-    * spherical wrist: WRIST when z_0 and z_2 are aligned [theta_5 = 0 or pi, sec. 3.3.2];
-    * anthropomorphic arm with spherical wrist (wrist point p_W = o_4, forearm d4 along z_3):
-      the arm's ELBOW [c3 = 0 for Table 2.6] and SHOULDER, and WRIST when z_3 and z_5 are
-      aligned [s5 = 0]; at the wrist point J is block lower-triangular, so
-      det J = det J11 det J22 and the two sets decouple (sec. 3.3.1).
+    * spherical wrist: WRIST when z_0, z_1, z_2 are coplanar [z_0 || z_2, theta_5 = 0 or pi,
+      sec. 3.3.2];
+    * anthropomorphic arm with spherical wrist, with or without offsets (wrist point
+      p_W = o_4): ELBOW when o_1, o_2, p_W are aligned seen along z1 [c3 = 0 for Table 2.6;
+      a3 s3 + d4 c3 = 0 for the PUMA 560], SHOULDER when p_W lies in the plane of z0 and z1
+      [on z0 without offset; at distance |d2 + d3| from z0 with one; PUMA:
+      a2 c2 + a3 c23 - d4 s23 = 0], WRIST when z_3, z_4, z_5 are coplanar [s5 = 0]; at the
+      wrist point J is block lower-triangular, so det J = det J11 det J22 and the two sets
+      decouple (sec. 3.3.1);
+    * three parallel axes and an offset wrist (UR): ELBOW when o_1, o_2, o_3 are aligned seen
+      along z1 [s3 = 0], SHOULDER when o_5 lies in the plane of z0 and z1
+      [a2 c2 + a3 c23 + d5 s234 = 0], WRIST when z_5 is parallel to z_1 [s5 = 0];
+      det J = a2 a3 s3 s5 (a2 c2 + a3 c23 + d5 s234).
 
-    The task Jacobian of :attr:`Structure.task` has sigma_min = 0 exactly at these
-    configurations (the tests check it through Pinocchio).
+    The task Jacobian of :attr:`Structure.task` (and, for the six-joint arms, J itself) has
+    sigma_min = 0 exactly at these configurations (the tests check it through Pinocchio).
 
     Args:
         table: A DH table, a library robot name (``"anthropomorphic_arm"``) or a ``.toml`` path;
             the structure is recognised from the rows (:func:`identify_structure`), not the name.
         q: Joint variables, shape (n,) or (N, n) [rad].
-        tol: Tolerance [-] on the sine of the angle between aligned links or axes, and on the
-            distance of p_W from z0 relative to the arm's reach (|o_2 - o_1| + |p_W - o_2|).
+        tol: Tolerance [-], dimensionless as the ``threshold`` of :func:`find_singularities`:
+            on the sine of the angle between aligned links or axes (the coplanarity
+            |z_a . (z_b x z_c)| of three axes), and on the distance of the shoulder point from
+            the plane of z0 and z1 relative to the arm's reach (the lengths of the upper arm and
+            the forearm seen along z1). It does not change when every length is scaled.
 
     Returns:
         A :class:`Singularity` (``NONE``, ``ELBOW``, ``ELBOW | SHOULDER``, ..., or ``UNKNOWN``
-        for a structure the classifier does not know), or a list of them for a batch.
+        for a structure the classifier does not know: :func:`match_structure` says why), or a
+        list of them for a batch.
     """
     dh = _load_table(table)
     tol_value = _check_tol(tol)
     if tol_value is None:
         raise InputError("tol must be a number >= 0, got None")
     q_arr = as_array(q, dh.n, "q", unit=" [rad]")
-    structure = _identify(dh)
+    structure = _identify(dh).structure
     rows: Sequence[FloatArray] = [q_arr] if q_arr.ndim == 1 else list(q_arr)
     if structure is Structure.UNKNOWN:
         out = [Singularity.UNKNOWN for _ in rows]
