@@ -17,6 +17,8 @@ from numpy.typing import ArrayLike, NDArray
 from pinmodel.errors import ModelError
 
 __all__ = [
+    "MAX_MASS",
+    "MAX_MOMENT",
     "MassProperties",
     "check_inertia",
     "inertia_about_com",
@@ -28,6 +30,11 @@ FloatArray = NDArray[np.float64]
 # Relative tolerance on the physical-consistency checks: published tensors are rounded to a few
 # digits, so an exactly degenerate body (a thin rod, I_1 = I_2 + I_3) must still pass.
 _PHYSICAL_RTOL = 1e-9
+MAX_MASS = 1e9
+"""Largest accepted link mass [kg] (a large ship; far above any robot link): beyond it the
+parallel-axis sums and B(q) overflow or lose every digit."""
+MAX_MOMENT = 1e12
+"""Largest accepted principal moment of inertia [kg m^2], by the same reasoning."""
 
 
 def _point_mass_tensor(mass: float, r: FloatArray) -> FloatArray:
@@ -54,17 +61,28 @@ def check_inertia(mass: float, inertia_com: ArrayLike, where: str = "") -> Float
     """Validate mass and inertia about the centre of mass; return the tensor as float64 (3, 3).
 
     Raises:
-        ModelError: negative or non-finite mass; tensor not 3x3, not finite, not symmetric,
+        ModelError: negative, non-finite or unphysically large mass (> MAX_MASS = 1e9 kg);
+            tensor not 3x3, not finite, larger than MAX_MOMENT = 1e12 kg m^2, not symmetric,
             not positive semi-definite, or violating the triangle inequalities.
     """
     at = f"{where}: " if where else ""
     if not math.isfinite(mass) or mass < 0.0:
         raise ModelError(f"{at}mass must be a finite number >= 0 kg, got {mass!r}")
+    if mass > MAX_MASS:
+        raise ModelError(
+            f"{at}mass {mass:.6g} kg is above the physical bound {MAX_MASS:g} kg "
+            "(a typo? the dynamics would overflow)"
+        )
     inertia = np.asarray(inertia_com, dtype=np.float64)
     if inertia.shape != (3, 3):
         raise ModelError(f"{at}inertia must be a 3x3 matrix, got shape {inertia.shape}")
     if not np.isfinite(inertia).all():
         raise ModelError(f"{at}inertia has non-finite entries: {inertia.tolist()}")
+    if np.abs(inertia).max() > MAX_MOMENT:
+        raise ModelError(
+            f"{at}inertia entry {np.abs(inertia).max():.6g} kg m^2 is above the physical bound "
+            f"{MAX_MOMENT:g} kg m^2 (a typo? the dynamics would overflow)"
+        )
     scale = max(float(np.abs(inertia).max()), 1e-300)
     if np.abs(inertia - inertia.T).max() > _PHYSICAL_RTOL * scale:
         raise ModelError(f"{at}inertia is not symmetric: {inertia.tolist()}")
@@ -104,6 +122,9 @@ class MassProperties:
         if com.shape != (3,) or not np.isfinite(com).all():
             raise ModelError(f"centre of mass must be 3 finite numbers [m], got {self.com!r}")
         inertia = check_inertia(float(self.mass), self.inertia)
+        r = math.hypot(*com.tolist())  # |r_C| [m], without the overflow warning of com @ com
+        if not math.isfinite(float(self.mass) * r * r):
+            raise ModelError(f"centre of mass {com.tolist()} m is too far out: m |r_C|^2 overflows")
         com.setflags(write=False)
         inertia = inertia.copy()
         inertia.setflags(write=False)

@@ -36,7 +36,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from pinmodel._inputs import as_array
+from pinmodel._inputs import as_array, flag, rng
 from pinmodel.analytical import REPRESENTATIONS, T_inverse
 from pinmodel.errors import InputError, ModelError, NotFoundError
 
@@ -294,10 +294,15 @@ class Robot:
 
     def _check_inertia_matrix(self) -> None:
         """Refuse models whose B(q) is singular (massless subtrees without armature)."""
-        rng = np.random.default_rng(0)
+        sampler = np.random.default_rng(0)
         for _ in range(3):
-            q = rng.uniform(self.lower, self.upper)
+            q = sampler.uniform(self.lower, self.upper)
             B = self.B(q)
+            if not np.isfinite(B).all():
+                raise ModelError(
+                    f"{self.source or self.name}: the inertia matrix B(q) is not finite "
+                    "(overflow: masses or inertias too large)"
+                )
             eig = np.linalg.eigvalsh(B)
             if not eig[0] > 1e-12 * max(1.0, eig[-1]):
                 weakest = int(np.argmin(np.diag(B)))
@@ -481,11 +486,12 @@ class Robot:
     # -- conversions --------------------------------------------------------------------------
     def to_pinocchio(self, q: ArrayLike) -> FloatArray:
         """Pinocchio's configuration vector (nq,) for the book's q (n,): (cos, sin) for each
-        continuous joint."""
+        continuous joint. Always a fresh array (never the caller's ``q``)."""
         q_arr = self._q_slow(q, "q")
         if q_arr.ndim != 1:
             raise InputError(f"q must have shape ({self.n},), got {q_arr.shape}")
-        return self._config(q_arr)
+        out = self._config(q_arr)
+        return out.copy() if out is q else out
 
     def _config(self, q: FloatArray) -> FloatArray:
         if not self._continuous:
@@ -605,7 +611,7 @@ class Robot:
         Returns:
             Shape (6, n) or (N, 6, n).
         """
-        if frame is None and not local:  # the common case, without the look-ups
+        if frame is None and local is False:  # the common case, without the look-ups
             try:
                 if q.dtype is self._fast:  # type: ignore[union-attr]
                     J = _frame_jacobian(self._model, self._data, q, self._ee_id, _LWA)
@@ -614,7 +620,7 @@ class Robot:
             except (AttributeError, TypeError, ValueError):
                 pass
         fid = self._ee_id if frame is None else self._frame_id(frame)
-        rf = _LOCAL if local else _LWA
+        rf = _LOCAL if flag(local, "local") else _LWA
         try:
             if q.dtype is self._fast:  # type: ignore[union-attr]
                 J = _frame_jacobian(self._model, self._data, q, fid, rf)
@@ -1025,10 +1031,20 @@ class Robot:
     def random_q(
         self, N: int | None = None, seed: int | np.random.Generator | None = None
     ) -> FloatArray:
-        """Uniform random configurations within the joint limits, shape (n,) or (N, n)."""
-        rng = np.random.default_rng(seed)
-        size = None if N is None else (N, self.n)
-        return rng.uniform(self.lower, self.upper, size=size)
+        """Uniform random configurations within the joint limits, shape (n,) or (N, n).
+
+        Args:
+            N: Number of configurations; None: one, shape (n,).
+            seed: An integer >= 0, a numpy Generator (its stream continues), or None.
+
+        Raises:
+            InputError: a bad seed or N.
+        """
+        generator = rng(seed)
+        if N is not None and (isinstance(N, bool) or not isinstance(N, int | np.integer) or N < 1):
+            raise InputError(f"N must be an integer >= 1 or None; got {N!r}")
+        size = None if N is None else (int(N), self.n)
+        return generator.uniform(self.lower, self.upper, size=size)
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, n={self.n}, ee={self.ee!r})"

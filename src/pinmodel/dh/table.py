@@ -21,6 +21,7 @@ from enum import Enum
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pinmodel._inputs import real_scalar
 from pinmodel.errors import InputError, ModelError
 from pinmodel.inertia import MassProperties
 
@@ -394,11 +395,19 @@ class DHTable:
         return q_arr
 
     def A(self, i: int, q_i: float) -> FloatArray:
-        """A_i^{i-1}(q_i): placement of DH frame i in DH frame i-1, i = 1..n (book eq. 2.52)."""
-        if not 1 <= i <= self.n:
-            raise InputError(f"row index i must be in 1..{self.n}, got {i}")
+        """A_i^{i-1}(q_i): placement of DH frame i in DH frame i-1, i = 1..n (book eq. 2.52).
+
+        Args:
+            i: Row index, 1..n.
+            q_i: Joint variable of row i, a finite real number [rad or m].
+
+        Raises:
+            InputError: i out of range, or q_i not a finite real number.
+        """
+        if isinstance(i, bool) or not isinstance(i, int | np.integer) or not 1 <= i <= self.n:
+            raise InputError(f"row index i must be an integer in 1..{self.n}, got {i!r}")
         row = self.rows[i - 1]
-        theta, d = row.theta_d(float(q_i))
+        theta, d = row.theta_d(real_scalar(q_i, f"q_{i}", unit=" [rad or m]"))
         if self.convention is Convention.STANDARD:
             return dh_standard(row.a, row.alpha, d, theta)
         return dh_modified(row.a, row.alpha, d, theta)
