@@ -101,7 +101,7 @@ def test_simulate_writes_result_and_plot(tmp_path: Path, capsys):
         (["--q1", "1, bogus"], "--q1"),
         (["--trajectory", "trapezoidal"], "needs --v-max and --a-max"),
         (["--control-dt", "0.0015"], "multiple of dt"),
-        (["--encoder-cpr", "0"], "counts_per_rev"),
+        (["--encoder-cpr", "0"], "--encoder-cpr: expected an integer >= 1"),
     ],
 )
 def test_simulate_bad_options_leave_no_file(extra, message, tmp_path: Path, capsys):

@@ -423,7 +423,7 @@ def test_cli_view_delta_trajectory_errors(
     six = _run(tmp_path / "six.npz", t, np.zeros((3, 6)))
     assert main(["view", "rl5_delta", "--trajectory", str(six), "--no-browser"]) == 2
     err = capsys.readouterr().err
-    assert "expected (N, 3) (the arm angles of rl5_delta)" in err
+    assert "q has 6 columns, but rl5_delta has 3 joints" in err
     assert err.count("\n") == 1
     bad = _run(tmp_path / "bad.npz", t, np.array([[0.1] * 3, [math.pi, 0, 0], [0.1] * 3]))
     assert main(["view", "clavel_delta", "--trajectory", str(bad), "--no-browser"]) == 2

@@ -19,9 +19,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pinmodel import spatial
-from pinmodel.errors import ModelError, SingularityError
+from pinmodel._inputs import rng as _rng
+from pinmodel.errors import InputError, ModelError, SingularityError
 
-__all__ = ["TOLERANCES", "CheckReport", "QuantityCheck", "cross_validate", "load_pair"]
+__all__ = [
+    "CHUNK",
+    "DYNAMICS_QUANTITIES",
+    "TOLERANCES",
+    "CheckReport",
+    "QuantityCheck",
+    "cross_validate",
+    "load_pair",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -86,6 +95,7 @@ class CheckReport:
     samples: int
     seconds: float = 0.0
     quantities: dict[str, QuantityCheck] = field(default_factory=dict)
+    skipped: list[tuple[str, str]] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -104,6 +114,11 @@ class CheckReport:
                 f"  {q.name:<42s} {q.abs_error:10.2e} {q.rel_error:10.2e} {q.tolerance:10.0e}  "
                 f"{status}{extra}"
             )
+        reasons: dict[str, list[str]] = {}
+        for name, reason in self.skipped:
+            reasons.setdefault(reason, []).append(name)
+        for reason, names in reasons.items():
+            lines.append(f"  not checked: {', '.join(names)} ({reason})")
         lines.append("all quantities within tolerance" if self.ok else "SOME CHECKS FAILED")
         return "\n".join(lines)
 
@@ -148,22 +163,59 @@ def _off_path_joints(robot: Any) -> dict[str, float]:
     return held
 
 
-def cross_validate(facade: Any, reference: Any, samples: int = 100, seed: int = 0) -> CheckReport:
+CHUNK = 1024
+"""Samples drawn and checked at a time by :func:`cross_validate`: memory stays flat at any
+count (the reference's dB/dq alone is N n^3 floats)."""
+DYNAMICS_QUANTITIES = (
+    "B",
+    "g",
+    "C",
+    "RNEA",
+    "ABA",
+    "energy",
+    "B symmetric positive definite",
+    "Bdot - 2C skew-symmetric",
+    "RNEA = B qdd + C qd + g + friction",
+    "ABA(RNEA) = qdd",
+)
+
+
+def cross_validate(
+    facade: Any,
+    reference: Any,
+    samples: int = 100,
+    seed: Any = 0,
+    *,
+    progress: bool | None = None,
+) -> CheckReport:
     """Compare the facade with the reference and check the book's identities.
+
+    The samples are drawn and checked in chunks of :data:`CHUNK` (1024): memory stays flat at
+    any count. Per chunk the draws are q (uniform within the limits), then qd, qdd (standard
+    normal) and a wrench h, in this order, so a run of up to 1024 samples sees the same
+    configurations as one batch would; a larger run draws chunk by chunk (the same seed
+    always gives the same report).
 
     Args:
         facade: A :class:`pinmodel.robot.Robot`.
         reference: A :class:`pinmodel.reference.ReferenceChain` of the same robot.
-        samples: Number of random configurations (uniform within the joint limits).
-        seed: Seed of the random generator.
+        samples: Number of random configurations, >= 1.
+        seed: Seed of the random generator (an integer >= 0) or a numpy Generator.
+        progress: Show a progress bar (default: only when stderr is a terminal).
+
+    Raises:
+        InputError: bad samples or seed. ModelError: the two models differ in size.
     """
+    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 1:
+        raise InputError(f"samples must be an integer >= 1; got {samples!r}")
+    rng = _rng(seed)
     if facade.n != reference.n:
         raise ModelError(
             f"the facade has {facade.n} joints but the reference chain {reference.n}: "
             "the reference handles serial chains only"
         )
     t0 = time.perf_counter()
-    report = CheckReport(getattr(facade, "name", "robot"), facade.n, samples)
+    report = CheckReport(getattr(facade, "name", "robot"), facade.n, int(samples))
     checks = report.quantities
 
     def check(name: str) -> QuantityCheck:
@@ -171,12 +223,50 @@ def cross_validate(facade: Any, reference: Any, samples: int = 100, seed: int = 
             checks[name] = QuantityCheck(name, TOLERANCES[name])
         return checks[name]
 
-    rng = np.random.default_rng(seed)
+    dynamics = not facade.kinematic_only
+    if not dynamics:
+        reason = "the model has no mass: kinematics only"
+        report.skipped = [(name, reason) for name in DYNAMICS_QUANTITIES]
+    bar = _progress_bar(int(samples), progress)
+    try:
+        done = 0
+        while done < samples:
+            size = min(CHUNK, int(samples) - done)
+            _check_chunk(facade, reference, rng, size, dynamics, check)
+            done += size
+            if bar is not None:
+                bar.update(size)
+    finally:
+        if bar is not None:
+            bar.close()
+    report.seconds = time.perf_counter() - t0
+    return report
+
+
+def _progress_bar(total: int, enabled: bool | None) -> Any:
+    """A tqdm bar on stderr when it is a terminal (or when asked), else None."""
+    import sys
+
+    if enabled is False or (enabled is None and not sys.stderr.isatty()) or total <= CHUNK:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="sample", leave=False, mininterval=0.5)
+
+
+def _check_chunk(
+    facade: Any,
+    reference: Any,
+    rng: np.random.Generator,
+    samples: int,
+    dynamics: bool,
+    check: Callable[[str], QuantityCheck],
+) -> None:
+    """Draw ``samples`` states and add their errors to the checks."""
     Q = facade.random_q(samples, rng)
     QD = rng.normal(size=Q.shape)
     QDD = rng.normal(size=Q.shape)
     H = rng.normal(size=(samples, 6))
-    dynamics = not facade.kinematic_only
     # Batches through the facade (the path users take for datasets), and the reference's
     # vectorised B, dB/dq, g; C from the same dB/dq (Christoffel symbols).
     fk, J = facade.fk(Q), facade.J(Q)
@@ -218,8 +308,6 @@ def cross_validate(facade: Any, reference: Any, samples: int = 100, seed: int = 
             tau[k], B[k] @ qdd + C[k] @ qd + g[k] + facade.friction(qd)
         )
         check("ABA(RNEA) = qdd").add(qdd_back[k], qdd)
-    report.seconds = time.perf_counter() - t0
-    return report
 
 
 def _check_J_A(

@@ -1,7 +1,14 @@
 """The ``pinmodel`` command: ``dh2urdf``, ``info``, ``check``, ``simulate``, ``view``.
 
 ``main(argv)`` returns the exit code, so tests call it in-process. A :class:`PinmodelError`
-becomes one line on stderr and exit code 2; a traceback means a bug.
+becomes one line on stderr; a traceback means a bug. Exit codes (:data:`EXIT_CODES`):
+
+* 0: done;
+* 1: ``check`` found a quantity out of tolerance;
+* 2: an error (bad input, unreadable model, unwritable output): one line on stderr;
+* 3: ``simulate`` stopped on a non-finite state (the partial result is written);
+* 4: ``simulate --limits stop`` stopped at a joint limit (the partial result is written);
+* 130: interrupted (Ctrl-C); no file is left half-written.
 """
 
 from __future__ import annotations
@@ -11,14 +18,58 @@ import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
 from pinmodel import __version__
+from pinmodel.control import DEFAULT_GAIN_RULE
 from pinmodel.errors import PinmodelError
 
-__all__ = ["main"]
+__all__ = ["EXIT_CODES", "main"]
+
+EXIT_OK, EXIT_CHECK_FAILED, EXIT_ERROR, EXIT_DIVERGED, EXIT_LIMITS, EXIT_INTERRUPTED = (
+    0,
+    1,
+    2,
+    3,
+    4,
+    130,
+)
+EXIT_CODES = {
+    EXIT_OK: "done",
+    EXIT_CHECK_FAILED: "check: a quantity out of tolerance",
+    EXIT_ERROR: "an error (one line on stderr)",
+    EXIT_DIVERGED: "simulate: stopped on a non-finite state (partial result written)",
+    EXIT_LIMITS: "simulate --limits stop: stopped at a joint limit (partial result written)",
+    EXIT_INTERRUPTED: "interrupted (Ctrl-C)",
+}
+
+
+def _epilog(codes: Sequence[int]) -> str:
+    return "exit codes:\n" + "\n".join(f"  {c:<4d} {EXIT_CODES[c]}" for c in codes)
+
+
+def _non_negative_int(text: str) -> int:
+    """argparse type: an integer >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
+    return value
 
 
 def _fmt(x: float, width: int = 9) -> str:
@@ -204,13 +255,12 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 
 def _cmd_dh2urdf(args: argparse.Namespace) -> int:
+    from pinmodel._files import check_output
     from pinmodel.dh import load_dh
     from pinmodel.urdf import dh_to_urdf, urdf_to_string, write_urdf
     from pinmodel.urdf.verify import dh_urdf_kinematics_error
 
-    out = Path(args.output) if args.output not in (None, "-") else None
-    if out is not None and out.exists() and not args.force:
-        raise PinmodelError(f"{out} exists (use --force to overwrite)")
+    out = check_output(args.output, args.force) if args.output not in (None, "-") else None
     table = load_dh(args.table)
     text = urdf_to_string(dh_to_urdf(table))
     error = None if args.no_verify else dh_urdf_kinematics_error(table, text)
@@ -227,9 +277,6 @@ def _cmd_dh2urdf(args: argparse.Namespace) -> int:
 
 def _cmd_check(args: argparse.Namespace) -> int:
     from pinmodel.check import cross_validate, load_pair
-
-    if args.samples < 1:
-        raise PinmodelError(f"--samples must be >= 1, got {args.samples}")
     from pinmodel.library import resolve_robot
 
     spec = resolve_robot(args.robot)
@@ -268,20 +315,68 @@ def _vector(text: str | None, n: int, what: str) -> np.ndarray | None:
         raise PinmodelError(f"{what}: {exc}") from None
 
 
+def _plot_target(plot: str | None, force: bool) -> Path | None:
+    """The --plot file, checked before any work: writable, and a format matplotlib writes."""
+    if plot is None:
+        return None
+    from pinmodel._files import check_output
+
+    path = check_output(plot, force)
+    suffix = path.suffix.lower().lstrip(".")
+    if not suffix:
+        raise PinmodelError(f"--plot {plot}: give a file suffix for the format, e.g. .png")
+    from matplotlib.figure import Figure
+
+    formats = Figure().canvas.get_supported_filetypes()
+    if suffix not in formats:
+        raise PinmodelError(
+            f"--plot {plot}: format {suffix!r} is not supported; use one of "
+            + ", ".join(sorted(formats))
+        )
+    return path
+
+
+def _gains(args: argparse.Namespace, robot: Any, q0: np.ndarray, n: int) -> tuple[Any, str]:
+    """(Kp, Ki, Kd) of --controller from --kp/--ki/--kd, each missing one from
+    control.default_gains; and the line that says which gains were used."""
+    from pinmodel import control
+
+    law = _LAW[args.controller]
+    given = {k: _vector(getattr(args, k), n, f"--{k}") for k in ("kp", "ki", "kd")}
+    gains = None
+    if any(given[k] is None for k in ("kp", "kd") + (("ki",) if law == "pid" else ())):
+        control_dt = args.control_dt if args.control_dt is not None else args.dt
+        gains = control.default_gains(robot, q0, law, control_dt, bandwidth=args.bandwidth)
+    Kp = given["kp"] if given["kp"] is not None else gains.Kp  # type: ignore[union-attr]
+    Kd = given["kd"] if given["kd"] is not None else gains.Kd  # type: ignore[union-attr]
+    Ki = given["ki"] if given["ki"] is not None else (gains.Ki if gains is not None else 0.0)
+    fmt = lambda x: np.array2string(np.broadcast_to(x, (n,)), precision=4, separator=", ")  # noqa: E731
+    if gains is None:
+        source = "given"
+    else:
+        rule = gains.describe().split(": Kp")[0].replace(f"{law} gains, ", "")
+        named = [f"--{k}" for k in ("kp", "ki", "kd") if given[k] is not None]
+        source = ("; ".join(named) + " given, the others: " if named else "from the robot: ") + rule
+    line = f"  {args.controller} gains ({source}): Kp {fmt(Kp)}, Kd {fmt(Kd)}"
+    if law == "pid":
+        line += f", Ki {fmt(Ki)}"
+    return (Kp, Ki, Kd), line
+
+
+_LAW = {"pid": "pid", "pd-gravity": "pd", "computed-torque": "computed-torque"}
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import time
 
     from pinmodel import control, trajectory
-    from pinmodel._files import atomic_output
+    from pinmodel._files import atomic_output, check_output
     from pinmodel.simulate import simulate
 
-    out = Path(args.output)
-    if out.suffix != ".npz":
-        raise PinmodelError(f"{out}: the result is written as .npz")
-    plot = Path(args.plot) if args.plot else None
-    for target in (out, plot):
-        if target is not None and target.exists() and not args.force:
-            raise PinmodelError(f"{target} exists (use --force to overwrite)")
+    if Path(args.output).suffix != ".npz":
+        raise PinmodelError(f"{args.output}: the result is written as .npz")
+    out = check_output(args.output, args.force)
+    plot = _plot_target(args.plot, args.force)
     from pinmodel.library import resolve_robot
     from pinmodel.robot import Robot
 
@@ -308,30 +403,27 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         if v_max is None or a_max is None:
             raise PinmodelError("--trajectory trapezoidal needs --v-max and --a-max")
         ref = trajectory.Trapezoidal(q0, q1, v_max, a_max)
-    kp = _vector(args.kp, n, "--kp")
-    kd = _vector(args.kd, n, "--kd")
-    ki = _vector(args.ki, n, "--ki")
     tau_max = _vector(args.tau_max, n, "--tau-max")
-    ctrl: Any
-    if args.controller == "none":
-        ctrl = None
-    elif args.controller == "pid":
-        ctrl = control.PID(
-            kp if kp is not None else 1000.0,
-            ki if ki is not None else 0.0,
-            kd if kd is not None else 50.0,
-            tau_max=tau_max,
-            n=n,
+    ctrl: Any = None
+    gains_line = ""
+    if args.controller != "none":
+        if robot.kinematic_only:
+            raise PinmodelError(f"{robot.name}: the model has no mass; nothing to simulate")
+        (kp, ki, kd), gains_line = _gains(args, robot, q0, n)
+    if args.controller == "pid":
+        ff = (
+            control.gravity_feedforward(robot, desired=True)
+            if args.feedforward == "gravity"
+            else None
         )
+        ctrl = control.PID(kp, ki, kd, tau_max=tau_max, feedforward=ff, n=n)
+        if ff is not None:
+            gains_line += ", plus gravity feed-forward g(q_d)"
     elif args.controller == "pd-gravity":
-        ctrl = control.PDGravity(
-            robot, kp if kp is not None else 1000.0, kd if kd is not None else 50.0
-        )
-    else:
+        ctrl = control.PDGravity(robot, kp, kd)
+    elif args.controller == "computed-torque":
         model = robot if not args.model_payload else control.with_payload(robot, args.model_payload)
-        ctrl = control.ComputedTorque(
-            model, kp if kp is not None else 400.0, kd if kd is not None else 40.0
-        )
+        ctrl = control.ComputedTorque(model, kp, kd)
     if closed:
         plant = robot.plant(payload=args.payload)
     else:
@@ -383,6 +475,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"simulated {result.t[-1]:.3f} s of {robot.name} in {wall:.2f} s "
         f"({args.integrator}, dt = {args.dt:g} s)"
     )
+    if gains_line:
+        print(gains_line)
     if closed:
         print(f"  largest loop-closure error {result.meta['loop_residual_max']:.3g} m")
     print("  joint   max |e| [rad]   peak |tau|")
@@ -392,8 +486,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         print(f"  stopped: {result.meta['stopped']}")
     for event in result.meta["limit_events"]:
         print(f"  limit: {event['joint']} at t = {event['t']:.4g} s")
-    print(f"wrote {out}" + (f" and {plot}" if plot else ""))
-    return 0
+    written = f"wrote {out}" + (f" and {plot}" if plot else "")
+    reason = result.meta.get("stop_reason")
+    if reason is None:
+        print(written)
+        return EXIT_OK
+    print(f"{written} (partial: stopped at t = {result.t[-1]:.6g} s)")
+    print(f"pinmodel simulate: stopped early: {result.meta['stopped']}", file=sys.stderr)
+    return EXIT_DIVERGED if reason == "non-finite" else EXIT_LIMITS
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
@@ -402,12 +502,22 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return run_view(args, _vector)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the command's one-line errors: ``pinmodel CMD: error: ...`` and exit 2
+    (``--help`` for the usage)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_ERROR, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _parser() -> argparse.ArgumentParser:
     from pinmodel.library import ROBOT_NAMES_HELP
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="pinmodel",
         description="Robot modelling in the notation of Siciliano et al. (2009), on Pinocchio.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=_epilog(sorted(EXIT_CODES)),
     )
     parser.add_argument("--version", action="version", version=f"pinmodel {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -434,12 +544,20 @@ def _parser() -> argparse.ArgumentParser:
         default="puma560",
         help=f"{ROBOT_NAMES_HELP} Default: puma560.",
     )
-    p.add_argument("--samples", type=int, default=100, help="random configurations (default 100)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--samples",
+        type=_positive_int,
+        default=100,
+        help="random configurations, streamed in chunks (memory stays flat; default 100)",
+    )
+    p.add_argument("--seed", type=_non_negative_int, default=0, help="random seed >= 0 (default 0)")
     p.set_defaults(func=_cmd_check)
 
     p = sub.add_parser(
-        "simulate", help="simulate the robot under a controller along a joint trajectory"
+        "simulate",
+        help="simulate the robot under a controller along a joint trajectory",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=_gain_epilog() + "\n\n" + _epilog((0, 2, 3, 4, 130)),
     )
     p.add_argument("robot", help=ROBOT_NAMES_HELP)
     p.add_argument(
@@ -459,25 +577,77 @@ def _parser() -> argparse.ArgumentParser:
         "--controller",
         choices=("pid", "pd-gravity", "computed-torque", "none"),
         default="computed-torque",
+        help="control law (default computed-torque)",
     )
-    p.add_argument("--kp", help="proportional gain(s)")
-    p.add_argument("--kd", help="derivative gain(s)")
-    p.add_argument("--ki", help="integral gain(s) (PID)")
-    p.add_argument("--tau-max", help="torque saturation [N m]")
-    p.add_argument("--dac-bits", type=int, help="torque command quantisation (bits)")
-    p.add_argument("--encoder-cpr", type=int, help="encoder counts per revolution")
-    p.add_argument("--encoder-noise", type=float, default=0.0, help="encoder noise std [rad]")
-    p.add_argument("--velocity-cutoff", type=float, help="velocity estimate low-pass [Hz]")
-    p.add_argument("--payload", type=float, default=0.0, help="payload of the plant [kg]")
     p.add_argument(
-        "--model-payload", type=float, default=0.0, help="payload in the computed-torque model [kg]"
+        "--kp",
+        help="proportional gain(s): [N m/rad] for pid and pd-gravity, [1/s^2] for "
+        "computed-torque (default: from the robot, below)",
+    )
+    p.add_argument(
+        "--kd",
+        help="derivative gain(s): [N m s/rad], or [1/s] for computed-torque (default: below)",
+    )
+    p.add_argument("--ki", help="integral gain(s) of pid [N m/(rad s)] (default: below)")
+    p.add_argument(
+        "--bandwidth",
+        type=float,
+        default=DEFAULT_GAIN_RULE.bandwidth,
+        help="closed-loop pole omega of the default gains [rad/s] "
+        f"(default {DEFAULT_GAIN_RULE.bandwidth:g} rad/s)",
+    )
+    p.add_argument(
+        "--feedforward",
+        choices=("gravity", "none"),
+        default="gravity",
+        help="pid: add the gravity torque g(q_d) of the reference (book sec. 8.3; default "
+        "gravity); none: PID alone, which sags under gravity until the integral catches up",
+    )
+    p.add_argument("--tau-max", help="torque saturation [N m] (default: none)")
+    p.add_argument(
+        "--dac-bits", type=_positive_int, help="torque command quantisation [bits] (default: none)"
+    )
+    p.add_argument(
+        "--encoder-cpr",
+        type=_positive_int,
+        help="encoder counts per revolution (default: exact positions)",
+    )
+    p.add_argument(
+        "--encoder-noise", type=float, default=0.0, help="encoder noise std [rad] (default 0)"
+    )
+    p.add_argument(
+        "--velocity-cutoff", type=float, help="velocity estimate low-pass [Hz] (default: none)"
+    )
+    p.add_argument(
+        "--payload", type=float, default=0.0, help="payload of the plant [kg] (default 0)"
+    )
+    p.add_argument(
+        "--model-payload",
+        type=float,
+        default=0.0,
+        help="payload in the computed-torque model [kg] (default 0)",
     )
     p.add_argument("--duration", type=float, required=True, help="simulated time [s]")
     p.add_argument("--dt", type=float, default=1e-3, help="integration step [s] (default 1e-3)")
     p.add_argument("--control-dt", type=float, help="control period [s] (default: dt)")
-    p.add_argument("--integrator", choices=("rk4", "euler", "adaptive"), default="rk4")
-    p.add_argument("--limits", choices=("report", "clamp", "stop"), default="report")
-    p.add_argument("--seed", type=int, default=0, help="seed of the encoder noise")
+    p.add_argument(
+        "--integrator",
+        choices=("rk4", "euler", "adaptive"),
+        default="rk4",
+        help="rk4, semi-implicit euler, or adaptive RK45 (default rk4)",
+    )
+    p.add_argument(
+        "--limits",
+        choices=("report", "clamp", "stop"),
+        default="report",
+        help="at a joint limit: report it, clamp the joint, or stop (exit 4) (default report)",
+    )
+    p.add_argument(
+        "--seed",
+        type=_non_negative_int,
+        default=0,
+        help="seed >= 0 of the encoder noise (default 0)",
+    )
     p.add_argument("-o", "--output", required=True, help="result file (.npz)")
     p.add_argument("--plot", help="torque and error plot (.png, .pdf, .svg)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
@@ -494,6 +664,11 @@ def _parser() -> argparse.ArgumentParser:
         "--ellipsoid", choices=("velocity", "force"), help="draw a manipulability ellipsoid at q"
     )
     p.add_argument("--trajectory", help="play the joint trajectory of a `simulate` result (.npz)")
+    p.add_argument(
+        "--any-robot",
+        action="store_true",
+        help="play a --trajectory recorded on another robot with as many joints",
+    )
     p.add_argument("--speed", type=float, default=1.0, help="playback speed (default 1)")
     p.add_argument("--loop", action="store_true", help="repeat the trajectory")
     p.add_argument("--html", help="write a self-contained HTML animation and exit (no server)")
@@ -522,17 +697,47 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _gain_epilog() -> str:
+    """The default gains of ``simulate``, from the table the code uses (DEFAULT_GAIN_RULE)."""
+    rule = DEFAULT_GAIN_RULE
+    w = rule.bandwidth
+    return (
+        "default gains (for each of --kp, --ki, --kd not given): every closed-loop pole of\n"
+        f"each joint at -omega, omega = --bandwidth (default {w:g} rad/s = {w / (2 * math.pi):.3g}"
+        " Hz), placed\n"
+        "on b_i = B_ii(q0) (rotors included) and lowered so that k omega kappa dt_c <= "
+        f"{rule.margin:g}\n"
+        "(kappa = lambda_max(B^-1 diag b) at q0, dt_c = --control-dt; the gains used are\n"
+        "printed):\n"
+        "  pid              Kp = 3 b omega^2 [N m/rad], Ki = b omega^3 [N m/(rad s)],\n"
+        "                   Kd = 3 b omega [N m s/rad] (k = 3), plus g(q_d) (--feedforward)\n"
+        "  pd-gravity       Kp = b omega^2 [N m/rad], Kd = 2 b omega [N m s/rad] (k = 2),\n"
+        "                   plus g(q)\n"
+        f"  computed-torque  Kp = omega^2 = {w * w:g} [1/s^2], Kd = 2 omega = {2 * w:g} [1/s]"
+        " (kappa = 1)\n"
+        "a fixed step is refused when the plant's fastest friction mode lambda_max(B^-1 F_v)\n"
+        f"times --dt exceeds {rule.plant_margin_rk4:g} (rk4) or {rule.plant_margin_euler:g}"
+        " (euler): lower --dt or use --integrator adaptive"
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the ``pinmodel`` command; returns the exit code."""
+    """Run the ``pinmodel`` command; returns the exit code (see :data:`EXIT_CODES`)."""
     parser = _parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a bad option: already printed
+        return exc.code if isinstance(exc.code, int) else EXIT_ERROR
     try:
         return int(args.func(args))
     except PinmodelError as exc:
         print(f"pinmodel {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_ERROR
+    except KeyboardInterrupt:
+        print(f"pinmodel {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # pragma: no cover - e.g. `pinmodel info x | head`
-        return 0
+        return EXIT_OK
 
 
 if __name__ == "__main__":  # pragma: no cover

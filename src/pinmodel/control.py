@@ -45,21 +45,27 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from pinmodel._inputs import flag
+from pinmodel._inputs import rng as _rng
 from pinmodel.errors import InputError
 from pinmodel.robot import Robot
 
 __all__ = [
     "ANTI_WINDUP",
+    "DEFAULT_GAIN_RULE",
     "PID",
     "Actuator",
     "ComputedTorque",
     "Controller",
     "Encoder",
     "Feedforward",
+    "GainRule",
     "Gains",
     "PDGravity",
     "TabulatedFeedforward",
     "VelocityEstimator",
+    "check_plant_step",
+    "default_gains",
     "gravity_feedforward",
     "inverse_dynamics_feedforward",
     "pole_placement",
@@ -133,6 +139,17 @@ def _period(dt: Any, name: str = "dt") -> float:
         raise InputError(f"{name} must be a positive number of seconds; got {dt!r}") from None
     if not (math.isfinite(value) and value > 0):
         raise InputError(f"{name} must be a positive number of seconds; got {dt!r}")
+    return value
+
+
+def _frequency(f: Any, name: str) -> float:
+    """A frequency [Hz]: a finite positive number."""
+    try:
+        value = float(f)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a positive frequency [Hz]; got {f!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(f"{name} must be a positive frequency [Hz]; got {f!r}")
     return value
 
 
@@ -452,7 +469,7 @@ def gravity_feedforward(robot: Any, *, desired: bool = False) -> Feedforward:
     """Gravity compensation as a :class:`PID` feed-forward: g(q), or g(q_d) with ``desired``
     (computable off line along the reference)."""
     g = _robot(robot).g
-    if desired:
+    if flag(desired, "desired"):
         return lambda t, q, qd, q_d, qd_d, qdd_d: g(q_d)
     return lambda t, q, qd, q_d, qd_d, qdd_d: g(q)
 
@@ -483,17 +500,19 @@ class Gains:
     law: str
     bandwidth_hz: float
     inertia: FloatArray
+    note: str = ""
 
     def describe(self) -> str:
-        """One line: the rule and the gains."""
+        """One line: the rule and the gains (and the note, e.g. why omega was lowered)."""
         w = _TWO_PI * self.bandwidth_hz
 
         def fmt(x: FloatArray) -> str:
             return np.array2string(x, precision=4, separator=", ")
 
+        note = f" ({self.note})" if self.note else ""
         return (
-            f"{self.law} gains, every closed-loop pole at -2 pi {self.bandwidth_hz:g} Hz "
-            f"(-{w:.4g} rad/s): Kp {fmt(self.Kp)}, Ki {fmt(self.Ki)}, Kd {fmt(self.Kd)}"
+            f"{self.law} gains, every closed-loop pole at -2 pi {self.bandwidth_hz:.4g} Hz "
+            f"(-{w:.4g} rad/s){note}: Kp {fmt(self.Kp)}, Ki {fmt(self.Ki)}, Kd {fmt(self.Kd)}"
         )
 
 
@@ -522,7 +541,7 @@ def pole_placement(
     """
     if law not in LAWS:
         raise InputError(f"law must be one of {', '.join(LAWS)}; got {law!r}")
-    f = _period(bandwidth_hz, "bandwidth_hz")
+    f = _frequency(bandwidth_hz, "bandwidth_hz")
     b = _per_joint(inertia, "inertia", n, positive=True, unit=" [kg m^2]")
     w = _TWO_PI * f
     zero = np.zeros_like(b)
@@ -535,6 +554,163 @@ def pole_placement(
     for arr in (Kp, Ki, Kd):
         arr.setflags(write=False)
     return Gains(Kp, Ki, Kd, law, f, b)
+
+
+@dataclass(frozen=True)
+class GainRule:
+    """The constants of :func:`default_gains` and :func:`check_plant_step`: the one table the
+    command line shows too (every loop critically damped, zeta = 1).
+
+    Attributes:
+        bandwidth: Closed-loop pole omega [rad/s] before the sampled-loop cap (20 rad/s =
+            3.18 Hz: computed torque Kp = 400 1/s^2, Kd = 40 1/s).
+        margin: rho, the bound on k omega kappa dt_c, the fastest mode of the sampled PD
+            loop times the control period: well inside the stability regions of RK4 (2.78),
+            semi-implicit Euler (2) and of the zero-order hold.
+        plant_margin_rk4, plant_margin_euler: Bounds on lambda_max(B^-1 F_v) dt, the
+            plant's fastest friction mode times the integration step: 2 for RK4 (its
+            amplification R(-2) = 1/3 still decays without oscillating; real-axis limit
+            2.785) and 1 for semi-implicit Euler (1 - lambda dt >= 0: no sign alternation;
+            limit 2).
+    """
+
+    bandwidth: float = 20.0
+    margin: float = 0.5
+    plant_margin_rk4: float = 2.0
+    plant_margin_euler: float = 1.0
+
+
+DEFAULT_GAIN_RULE = GainRule()
+_DERIVATIVE_FACTOR = {"pid": 3.0, "pd": 2.0, "computed-torque": 2.0}  # K_D = k b omega
+
+
+def _inertia_matrix(robot: Any, q0: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """B(q0) (n, n) and the viscous friction F_v (n,) of a Robot or a Delta, checked to be
+    finite and positive definite."""
+    robot = _robot(robot)
+    B = np.asarray(robot.B(q0), dtype=np.float64)
+    if getattr(robot, "closed_chain", False):
+        F_v = np.full(robot.n, float(robot.masses.friction.viscous))
+    else:
+        F_v = np.asarray(robot.F_v, dtype=np.float64)
+    if B.shape != (robot.n, robot.n) or not np.isfinite(B).all():
+        raise InputError(f"{robot.name}: B(q0) is not a finite ({robot.n}, {robot.n}) matrix")
+    return B, F_v
+
+
+def _fastest_mode(B: FloatArray, D: FloatArray) -> tuple[float, int]:
+    """The largest lambda of D v = lambda B v (D diagonal (n,), B symmetric positive
+    definite), and the joint with the largest share of its mode shape v."""
+    try:
+        L = np.linalg.cholesky(B)
+    except np.linalg.LinAlgError:
+        raise InputError("B(q0) is not positive definite") from None
+    Linv = np.linalg.inv(L)
+    M = Linv @ (D[:, None] * Linv.T)  # L^-1 D L^-T, similar to B^-1 D
+    lam, W = np.linalg.eigh(0.5 * (M + M.T))
+    v = Linv.T @ W[:, -1]  # back to joint coordinates
+    return float(lam[-1]), int(np.argmax(np.abs(v)))
+
+
+def check_plant_step(
+    robot: Any,
+    q0: ArrayLike,
+    dt: float,
+    integrator: str = "rk4",
+    *,
+    rule: GainRule = DEFAULT_GAIN_RULE,
+) -> None:
+    """Refuse a fixed integration step that is too long for the plant's own friction.
+
+    The viscous friction alone gives the modes qdd = -B^-1 F_v qd; the fastest decays at
+    lambda_max(B^-1 F_v) [1/s] (generalised eigenvalue of F_v v = lambda B v, at q0). An
+    explicit step follows it only while lambda_max dt stays below the integrator's margin
+    (:class:`GainRule`: 2 for RK4, 1 for semi-implicit Euler); no controller gain can fix
+    a step beyond it. The adaptive integrator chooses its own steps: nothing to check.
+
+    Args:
+        robot: A :class:`~pinmodel.robot.Robot` or a Delta, with mass.
+        q0: Configuration where B is evaluated, shape (n,) [rad or m].
+        dt: Fixed integration step [s].
+        integrator: "rk4", "euler" or "adaptive".
+        rule: The margins.
+
+    Raises:
+        InputError: the plant is stiff for dt; the message names the joint and the dt that
+            would do.
+    """
+    dt = _period(dt)
+    if integrator == "adaptive":
+        return
+    margin = rule.plant_margin_rk4 if integrator == "rk4" else rule.plant_margin_euler
+    B, F_v = _inertia_matrix(robot, q0)
+    if not F_v.any():
+        return
+    rate, j = _fastest_mode(B, F_v)
+    if rate * dt <= margin:
+        return
+    name = robot.joint_names[j]
+    raise InputError(
+        f"{robot.name}: the plant is stiff for dt = {dt:g} s: its fastest friction mode decays "
+        f"at {rate:.3g} 1/s (joint {name!r}: F_v = {F_v[j]:.3g} N m s/rad on B_jj = "
+        f"{B[j, j]:.3g} kg m^2), so an {integrator} step needs dt <= {margin / rate:.2g} s: "
+        "lower dt (--dt) or use the adaptive integrator (--integrator adaptive)"
+    )
+
+
+def default_gains(
+    robot: Any,
+    q0: ArrayLike,
+    law: str,
+    control_dt: float,
+    *,
+    bandwidth: float = DEFAULT_GAIN_RULE.bandwidth,
+    rule: GainRule = DEFAULT_GAIN_RULE,
+) -> Gains:
+    """Gains chosen from the robot: :func:`pole_placement` on b_i = B_ii(q0), capped for the
+    sampled loop.
+
+    Every pole of each decoupled joint loop goes to s = -omega (``pole_placement``, zeta = 1):
+    PID K_P = 3 b omega^2, K_I = b omega^3, K_D = 3 b omega; PD K_P = b omega^2,
+    K_D = 2 b omega; computed torque K_P = omega^2, K_D = 2 omega. The coupling makes the
+    fastest mode of the PD part lambda_max(B^-1 K_D) = k omega kappa, with K_D = k b omega
+    and kappa = lambda_max(B^-1 diag(b)) >= 1 (kappa = 1 for computed torque, whose model
+    cancels B); the sampled loop needs k omega kappa control_dt <= rho, so
+
+        omega = min(bandwidth, rho / (k kappa control_dt)).
+
+    Args:
+        robot: The controller's model, a :class:`~pinmodel.robot.Robot` or a Delta.
+        q0: Configuration where B is evaluated (the start of the motion), shape (n,).
+        law: "pid", "pd" (PD with gravity compensation) or "computed-torque".
+        control_dt: Control period [s].
+        bandwidth: The requested omega [rad/s], > 0.
+        rule: The constants (the margin rho; the damping is zeta = 1, by ``pole_placement``).
+
+    Returns:
+        The :class:`Gains`, with ``bandwidth_hz`` = omega / (2 pi) after the cap and a
+        ``note`` saying when and why omega was lowered.
+
+    Raises:
+        InputError: a bad law, period or bandwidth, or a B(q0) that is not positive definite.
+    """
+    if law not in LAWS:
+        raise InputError(f"law must be one of {', '.join(LAWS)}; got {law!r}")
+    control_dt = _period(control_dt, "control_dt")
+    omega = _frequency(bandwidth, "bandwidth")
+    B, _ = _inertia_matrix(robot, q0)
+    b = np.diag(B).copy()
+    kappa = 1.0 if law == "computed-torque" else _fastest_mode(B, b)[0]
+    cap = rule.margin / (_DERIVATIVE_FACTOR[law] * max(kappa, 1.0) * control_dt)
+    note = ""
+    if cap < omega:
+        note = (
+            f"lowered from {omega:.4g} rad/s so that k omega kappa dt_c <= {rule.margin:g}, "
+            f"with k = {_DERIVATIVE_FACTOR[law]:g}, kappa = {kappa:.3g}, dt_c = {control_dt:g} s"
+        )
+        omega = cap
+    gains = pole_placement(b, omega / _TWO_PI, law)
+    return Gains(gains.Kp, gains.Ki, gains.Kd, law, gains.bandwidth_hz, gains.inertia, note)
 
 
 class TabulatedFeedforward:
@@ -689,7 +865,7 @@ class Encoder:
         self._counts_per_rad: Any = 1.0 / self._resolution
         self._std: Any = float(self.noise_std[0]) if scalar else self.noise_std
         self._noisy = bool(self.noise_std.any())
-        self._rng = np.random.default_rng(seed)
+        self._rng = _rng(seed)
 
     @property
     def resolution(self) -> float | FloatArray:
@@ -735,7 +911,7 @@ class VelocityEstimator:
     """
 
     def __init__(self, dt: float | None = None, cutoff_hz: float | None = None) -> None:
-        self.cutoff_hz = None if cutoff_hz is None else _period(cutoff_hz, "cutoff_hz")
+        self.cutoff_hz = None if cutoff_hz is None else _frequency(cutoff_hz, "cutoff_hz")
         self.dt: float | None = None
         self._inv_dt = 0.0
         self._a = 0.0

@@ -14,6 +14,7 @@ __all__ = [
     "InputError",
     "ModelError",
     "NotFoundError",
+    "OutputError",
     "PinmodelError",
     "SingularityError",
     "URDFError",
@@ -59,6 +60,11 @@ class NotFoundError(PinmodelError, KeyError):
 
 class FileExistsPinmodelError(PinmodelError, FileExistsError):
     """An output file exists and overwriting it was not asked for."""
+
+
+class OutputError(PinmodelError, OSError):
+    """An output file cannot be written (no such directory, a directory, not writable, a full
+    disk); the message names the file."""
 
 
 class SingularityError(PinmodelError, ArithmeticError):

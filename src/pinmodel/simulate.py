@@ -17,7 +17,9 @@ Contracts of the parts (see :mod:`pinmodel.trajectory` and :mod:`pinmodel.contro
 
 Joint limits: ``limits="report"`` records the first violation of each joint, ``"clamp"`` holds
 a joint at its limit (position clamped, velocity zeroed) and records it, ``"stop"`` ends the run
-at the first violation (the result is truncated there and says so).
+at the first violation (the result is truncated there and says so). A run that stops early
+says why in ``meta["stopped"]`` (a sentence) and ``meta["stop_reason"]`` ("non-finite" or
+"limits"; None for a complete run).
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from pinmodel._files import atomic_output
-from pinmodel._inputs import as_array
+from pinmodel._inputs import as_array, flag
 from pinmodel.errors import InputError, ModelError, PinmodelError
 
 __all__ = ["INTEGRATORS", "LIMIT_MODES", "SimulationResult", "load_result", "simulate"]
@@ -50,6 +52,9 @@ _isfinite = math.isfinite
 _ss = bottleneck.ss
 _nanmax = bottleneck.nanmax
 _ARRAYS = ("t", "q", "qd", "qdd", "tau", "tau_cmd", "q_ref", "qd_ref", "qdd_ref")
+MAX_RESULT_BYTES = 2 * 1024**3
+"""Largest result :func:`simulate` stores by default [bytes] (2 GiB): a run beyond it is refused
+before anything is allocated (``max_bytes=`` moves the bound)."""
 
 
 @dataclass
@@ -154,17 +159,29 @@ def _interactive() -> bool:
     return bool(os.environ.get("MPLBACKEND")) or "ipykernel" in sys.modules
 
 
-def load_result(path: str | Path) -> SimulationResult:
+def load_result(
+    path: str | Path, *, expect_robot: Any = None, any_robot: bool = False
+) -> SimulationResult:
     """Read a result written by :meth:`SimulationResult.save`.
 
+    Args:
+        path: The ``.npz`` file.
+        expect_robot: The robot the result is for (anything with ``name``, ``n`` and
+            ``joint_names``, e.g. a :class:`~pinmodel.robot.Robot` or a Delta); the file's
+            ``meta["robot"]`` and ``meta["joint_names"]`` must match it. None: no check.
+        any_robot: Accept a result recorded on another robot with the same number of joints.
+
     Raises:
-        PinmodelError: missing file, not an NPZ of this format, or inconsistent shapes.
+        PinmodelError: missing file, not an NPZ of this format, inconsistent shapes, or (with
+            ``expect_robot``) recorded on another robot.
     """
     path = Path(path)
     if not path.is_file():
         raise PinmodelError(f"{path}: no such file")
     try:
         with np.load(path, allow_pickle=False) as data:
+            if not hasattr(data, "files"):
+                raise ValueError("a single array")
             version = int(data["format_version"])
             if version != FORMAT_VERSION:
                 raise PinmodelError(f"{path}: format_version {version}, expected {FORMAT_VERSION}")
@@ -173,13 +190,46 @@ def load_result(path: str | Path) -> SimulationResult:
                 if name in data:
                     arrays[name] = np.array(data[name], dtype=np.float64)
             meta = json.loads(str(data["meta"]))
-    except (OSError, ValueError, KeyError) as exc:
-        raise PinmodelError(f"{path}: not a pinmodel simulation result: {exc}") from None
+    except KeyError as exc:
+        raise PinmodelError(
+            f"{path}: not a pinmodel simulation result (no array {exc.args[0]!r})"
+        ) from None
+    except (OSError, ValueError, TypeError):
+        # NumPy's own text ("pickled data", "allow_pickle") would only confuse here
+        raise PinmodelError(
+            f"{path}: not a pinmodel simulation result (not an .npz written by pinmodel)"
+        ) from None
+    if not isinstance(meta, dict):
+        raise PinmodelError(f"{path}: not a pinmodel simulation result (meta is not a mapping)")
     N = arrays["t"].shape[0]
     for name in (*_ARRAYS[1:], *(k for k in ("x", "xd") if k in arrays)):
         if arrays[name].ndim != 2 or arrays[name].shape[0] != N:
             raise PinmodelError(f"{path}: array {name!r} has shape {arrays[name].shape}")
+    if expect_robot is not None:
+        _check_recorded_robot(path, meta, arrays["q"], expect_robot, flag(any_robot, "any_robot"))
     return SimulationResult(**arrays, meta=meta)
+
+
+def _check_recorded_robot(
+    path: Path, meta: dict[str, Any], q: FloatArray, robot: Any, any_robot: bool
+) -> None:
+    """Refuse a result recorded on another robot than ``robot`` (unless ``any_robot`` and the
+    joint count matches)."""
+    n = int(robot.n)
+    if q.shape[1] != n:
+        raise PinmodelError(f"{path}: q has {q.shape[1]} columns, but {robot.name} has {n} joints")
+    if any_robot:
+        return
+    hint = " (use --any-robot / any_robot=True to play it anyway)"
+    recorded = meta.get("robot")
+    names = getattr(robot, "joint_names", None)
+    if recorded is not None and recorded != robot.name:
+        raise PinmodelError(f"{path}: recorded on robot {recorded!r}, not {robot.name!r}{hint}")
+    joints = meta.get("joint_names")
+    if joints is not None and names is not None and list(joints) != list(names):
+        raise PinmodelError(
+            f"{path}: recorded with joints {list(joints)}, but {robot.name} has {list(names)}{hint}"
+        )
 
 
 class _Dynamics:
@@ -229,6 +279,15 @@ def _euler(
     return q + h * qd_next, qd_next, a
 
 
+def _bytes(size: float) -> str:
+    """A byte count in binary units: 7.28 TiB."""
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if size < 1024.0 or unit == "PiB":
+            return f"{size:.3g} {unit}"
+        size /= 1024.0
+    return f"{size:.3g} PiB"  # pragma: no cover - the loop returns
+
+
 def _progress(total: int, enabled: bool | None) -> Any:
     """A tqdm bar on an interactive terminal (or when asked), else None."""
     if enabled is False or (enabled is None and not sys.stderr.isatty()):
@@ -259,6 +318,8 @@ def simulate(
     rtol: float = 1e-9,
     atol: float = 1e-12,
     progress: bool | None = None,
+    max_bytes: int = MAX_RESULT_BYTES,
+    check_step: bool = True,
 ) -> SimulationResult:
     """Simulate the robot's direct dynamics (ABA, with friction) under a controller.
 
@@ -285,12 +346,17 @@ def simulate(
         limits: "report", "clamp" or "stop" (see the module docstring).
         rtol, atol: Tolerances of the adaptive integrator.
         progress: Show a progress bar (default: only on an interactive terminal).
+        max_bytes: Refuse a run whose result would take more memory than this [bytes]:
+            (duration / dt + 1) samples of 9 n + 1 float64 (and 2 nx more for a closed chain).
+        check_step: Refuse a fixed step dt too long for the plant's own friction
+            (:func:`pinmodel.control.check_plant_step`, at q0); False skips the check.
 
     Returns:
         A :class:`SimulationResult` sampled every dt.
 
     Raises:
-        InputError: bad options (named), e.g. a control period that is not a multiple of dt.
+        InputError: bad options (named), e.g. a control period that is not a multiple of dt,
+            or a result larger than ``max_bytes``, or a plant that is stiff for dt.
     """
     if integrator not in INTEGRATORS:
         raise InputError(f"integrator must be one of {', '.join(INTEGRATORS)}; got {integrator!r}")
@@ -306,9 +372,10 @@ def simulate(
             f"control_dt ({control_dt!r} s) must be a positive multiple of dt ({dt!r} s)"
         )
     every = round(ratio)
-    steps = round(duration / dt)
-    if steps < 1:
+    steps_f = duration / dt
+    if steps_f < 0.5:
         raise InputError(f"duration {duration!r} s is shorter than one step dt = {dt!r} s")
+    steps = round(steps_f)
     if controller is not None and torque is not None:
         raise InputError("give either a controller or an open-loop torque, not both")
     n = robot.n
@@ -325,6 +392,10 @@ def simulate(
         raise InputError(f"q0 and qd0 must have shape ({n},)")
     if robot.kinematic_only:
         raise ModelError(f"{robot.name}: the model has no mass; nothing to simulate")
+    if flag(check_step, "check_step"):
+        from pinmodel.control import check_plant_step
+
+        check_plant_step(getattr(robot, "robot", robot), q, dt, integrator)
     if getattr(robot, "closed_chain", False):
         robot = robot.plant()
     closed = getattr(robot, "is_plant", False)
@@ -332,6 +403,14 @@ def simulate(
         raise InputError(
             "limits='clamp' is not available for a closed chain (clamping one arm would break "
             "its loop): use 'report' or 'stop'"
+        )
+    nx = int(robot.nx) if closed else 0
+    stored = (steps_f + 1.0) * (9 * robot.n + 1 + 2 * nx) * 8.0
+    if stored > max_bytes:
+        raise InputError(
+            f"duration {duration:g} s at dt = {dt:g} s is {steps_f:.3g} steps: the result would "
+            f"take {_bytes(stored)} (more than {_bytes(float(max_bytes))}); lower the duration "
+            "or raise dt"
         )
     f: Any = robot if closed else _Dynamics(robot)
     idx = robot.actuated if closed else None
@@ -345,7 +424,7 @@ def simulate(
     bounded[list(robot.continuous_joints)] = False
 
     N = steps + 1
-    T = np.arange(N) * dt
+    T: FloatArray = np.arange(N, dtype=np.float64) * dt
     Q = np.empty((N, n))
     QD = np.empty((N, n))
     QDD = np.empty((N, n))
@@ -364,6 +443,7 @@ def simulate(
     ref = (q.copy(), np.zeros(n), np.zeros(n))
     bar = _progress(steps, progress)
     stopped = None
+    stop_reason = None
     step = _rk4 if integrator == "rk4" else _euler
     mid, half = (upper + lower) / 2.0, (upper - lower) / 2.0
     k = 0
@@ -409,6 +489,7 @@ def simulate(
         # largest |q - mid| - half is > 0 only when some joint is outside its range
         if not _isfinite(_ss(q_new) + _ss(qd_new)):
             stopped = f"the state became non-finite at t = {t + dt:.6g} s"
+            stop_reason = "non-finite"
             break
         if _nanmax(np.abs(q_new - mid) - half) > 0.0:
             outside = bounded & ((q_new < lower) | (q_new > upper))
@@ -421,6 +502,7 @@ def simulate(
             if limits == "stop" and outside.any():
                 first = robot.joint_names[int(np.flatnonzero(outside)[0])]
                 stopped = f"joint {first} left its limits at t = {t + dt:.6g} s"
+                stop_reason = "limits"
                 break
             if limits == "clamp" and idx is None:
                 q_new = np.clip(
@@ -448,6 +530,7 @@ def simulate(
         "limits": limits,
         "limit_events": events,
         "stopped": stopped,
+        "stop_reason": stop_reason,
         "joint_names": list(robot.joint_names),
     }
     if closed:
@@ -456,19 +539,23 @@ def simulate(
         meta["payload"] = robot.payload
         meta["baumgarte"] = list(robot.multibody.baumgarte)
         meta["loop_residual_max"] = float(residual.max())
+
+    def cut(A: FloatArray) -> FloatArray:  # a full run keeps its arrays: no second copy
+        return A if last == N else A[:last].copy()
+
     return SimulationResult(
-        np.array(T[:last]),
-        Q[:last].copy(),
-        QD[:last].copy(),
-        QDD[:last].copy(),
-        TAU[:last].copy(),
-        TAU_CMD[:last].copy(),
-        Q_REF[:last].copy(),
-        QD_REF[:last].copy(),
-        QDD_REF[:last].copy(),
+        cut(T),
+        cut(Q),
+        cut(QD),
+        cut(QDD),
+        cut(TAU),
+        cut(TAU_CMD),
+        cut(Q_REF),
+        cut(QD_REF),
+        cut(QDD_REF),
         meta,
-        None if X is None else X[:last].copy(),
-        None if XD is None else XD[:last].copy(),
+        None if X is None else cut(X),
+        None if XD is None else cut(XD),
     )
 
 

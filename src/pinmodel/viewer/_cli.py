@@ -40,15 +40,15 @@ def run_view(args: argparse.Namespace, parse_vector: Callable[[str | None, int, 
         raise PinmodelError(f"--speed must be positive, got {args.speed}")
     if args.path and args.trajectory is None:
         raise PinmodelError("--path draws the end-effector path of --trajectory: give one")
-    html = Path(args.html) if args.html else None
-    if html is not None and html.exists() and not args.force:
-        raise PinmodelError(f"{html} exists (use --force to overwrite)")
+    from pinmodel._files import check_output
+
+    html = check_output(args.html, args.force) if args.html else None
     spec = resolve_robot(args.robot)
     if spec.kind == "delta":
         return _run_delta(args, parse_vector, spec.delta, html)
     robot, source = robot_of_spec(spec)
     q = parse_vector(args.q, robot.n, "--q")
-    t, Q = _trajectory(args, robot.n, f"for {robot.name}")
+    t, Q = _trajectory(args, robot)
     if q is None and Q is not None:
         q = Q[0]
     q = np.zeros(robot.n) if q is None else q
@@ -74,18 +74,16 @@ def run_view(args: argparse.Namespace, parse_vector: Callable[[str | None, int, 
 
 
 def _trajectory(
-    args: argparse.Namespace, n: int, what: str
+    args: argparse.Namespace, robot: Any
 ) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """(t, q) of the ``--trajectory`` result, q checked to have n columns (or (None, None))."""
+    """(t, q) of the ``--trajectory`` result, recorded on ``robot`` (or, with
+    ``--any-robot``, on one with as many joints), or (None, None)."""
     from pinmodel.simulate import load_result
 
     if args.trajectory is None:
         return None, None
-    result = load_result(args.trajectory)
-    t, Q = np.asarray(result.t, dtype=np.float64), np.asarray(result.q, dtype=np.float64)
-    if Q.ndim != 2 or Q.shape[1] != n:
-        raise PinmodelError(f"{args.trajectory}: q has shape {Q.shape}, expected (N, {n}) {what}")
-    return t, Q
+    result = load_result(args.trajectory, expect_robot=robot, any_robot=args.any_robot)
+    return np.asarray(result.t, dtype=np.float64), np.asarray(result.q, dtype=np.float64)
 
 
 def _run_delta(
@@ -99,7 +97,7 @@ def _run_delta(
     from pinmodel.viewer._delta import DeltaViewer
 
     theta = parse_vector(args.q, 3, "--q")
-    t, THETA = _trajectory(args, 3, f"(the arm angles of {delta.name})")
+    t, THETA = _trajectory(args, delta)
     if THETA is not None:
         try:
             delta.dgm(THETA)
