@@ -51,3 +51,22 @@ def test_cli_check_unknown_robot(capsys):
     err = capsys.readouterr().err
     assert "DH tables: " in err
     assert "example:NAME" in err
+
+
+def test_check_detects_a_wrong_coulomb_sign(monkeypatch):
+    """A facade whose Coulomb term has the wrong sign (F_v qd - F_s sgn(qd)) fails the RNEA row
+    against the reference, which computes friction on its own (reference.dynamics.friction).
+
+    The row "RNEA = B qdd + C qd + g + friction" cannot catch it: it adds facade.friction on
+    its right side (check.py; see issue 10)."""
+    from pinmodel.robot import Robot
+
+    def wrong(self, qd):
+        return self.F_v * qd - self.F_s * np.sign(qd)
+
+    facade, reference = load_pair("puma560")
+    assert np.any(facade.F_s > 0)
+    monkeypatch.setattr(Robot, "_friction", wrong)
+    report = cross_validate(facade, reference, samples=5)
+    failed = {q.name for q in report.quantities.values() if not q.ok}
+    assert "RNEA" in failed, report.table()

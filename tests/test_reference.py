@@ -466,6 +466,27 @@ def _pin_external_force(case: Case, qp: np.ndarray, h_e: np.ndarray) -> list:
     return fext
 
 
+def _pin_friction(case: Case, qd: np.ndarray) -> np.ndarray:
+    """F_v qd + F_s sgn(qd) (book eq. 7.83) written out, with F_v and F_s as Pinocchio's URDF
+    parser read them (model.damping, model.friction): not the reference's friction."""
+    return case.model.damping * qd + case.model.friction * np.sign(qd)
+
+
+@pytest.mark.parametrize(("name", "source"), PIN_CASES)
+def test_pinocchio_kinetic_energy(name, source, rng, tmp_path):
+    """T = sum of the bodies' 1/2 v^T I v (pin.computeKineticEnergy: Pinocchio's forward
+    kinematics, no mass matrix; on a copy without armature, since Pinocchio 3.x adds the
+    armature term itself only for some joint models) + 1/2 sum_k I_a,k qd_k^2 by hand."""
+    case = _case(name, source, tmp_path)
+    bodies = pin.Model(case.model)
+    bodies.armature[:] = 0.0
+    data = bodies.createData()
+    for q, qd, _ in _states(case.ref, rng, count=3):
+        T_bodies = pin.computeKineticEnergy(bodies, data, case.q_pin(q), qd)
+        expected = T_bodies + 0.5 * float(case.model.armature @ qd**2)
+        assert case.ref.kinetic_energy(q, qd) == pytest.approx(expected, rel=1e-12, abs=1e-12)
+
+
 @pytest.mark.parametrize(("name", "source"), PIN_CASES)
 def test_pinocchio_inverse_dynamics(name, source, rng, tmp_path):
     """pin.rnea (armature included, friction not: Pinocchio's rnea ignores model.damping and
@@ -473,12 +494,12 @@ def test_pinocchio_inverse_dynamics(name, source, rng, tmp_path):
     case = _case(name, source, tmp_path)
     for q, qd, qdd in _states(case.ref, rng):
         qp = case.q_pin(q)
-        tau = pin.rnea(case.model, case.data, qp, qd, qdd) + case.ref.friction(qd)
+        tau = pin.rnea(case.model, case.data, qp, qd, qdd) + _pin_friction(case, qd)
         _close(case.ref.rnea(q, qd, qdd), tau, "rnea")
         _close(case.ref.inverse_dynamics(q, qd, qdd), tau, "inverse_dynamics")
         h_e = rng.normal(size=6) * 10.0
         fext = _pin_external_force(case, qp, h_e)
-        tau_h = pin.rnea(case.model, case.data, qp, qd, qdd, fext) + case.ref.friction(qd)
+        tau_h = pin.rnea(case.model, case.data, qp, qd, qdd, fext) + _pin_friction(case, qd)
         _close(case.ref.rnea(q, qd, qdd, h_e), tau_h, "rnea with h_e")
         _close(case.ref.inverse_dynamics(q, qd, qdd, h_e), tau_h, "inverse_dynamics with h_e")
 
@@ -492,7 +513,7 @@ def test_pinocchio_forward_dynamics(name, source, rng, tmp_path):
     case = _case(name, source, tmp_path)
     for q, qd, _ in _states(case.ref, rng):
         tau = rng.normal(size=case.ref.n) * 5.0
-        qdd = pin.aba(case.model, case.data, case.q_pin(q), qd, tau - case.ref.friction(qd))
+        qdd = pin.aba(case.model, case.data, case.q_pin(q), qd, tau - _pin_friction(case, qd))
         _close(case.ref.forward_dynamics(q, qd, tau), qdd, "qdd", rtol=1e-9)
 
 
@@ -601,9 +622,9 @@ def test_power_balance(name, rng, tmp_path):
         t = 1j * h
         q_t, qd_t = q + t * qd + 0.5 * t * t * qdd, qd + t * qdd
         dT_dt = (0.5 * qd_t @ inertia_matrix(ref.chain, q_t) @ qd_t).imag / h
-        terms = qd * (tau - ref.g(q) - ref.friction(qd))
+        friction = ref.F_v @ qd + ref.F_s @ np.sign(qd)  # eq. 7.83 by hand
+        terms = qd * (tau - ref.g(q) - friction)
         assert abs(dT_dt - terms.sum()) <= 1e-9 * max(np.abs(terms).max(), 1.0), (dT_dt, terms)
-        assert ref.kinetic_energy(q, qd) == pytest.approx(0.5 * qd @ ref.B(q) @ qd, rel=1e-14)
 
 
 @pytest.mark.parametrize("name", IDENTITY_ROBOTS)

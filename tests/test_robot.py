@@ -45,7 +45,8 @@ def test_rnea_equals_lagrange_form(robot, rng):
     for _ in range(5):
         q, qd, qdd = _state(robot, rng)
         tau = robot.inverse_dynamics(q, qd, qdd)
-        expected = robot.B(q) @ qdd + robot.C(q, qd) @ qd + robot.friction(qd) + robot.g(q)
+        friction = robot.F_v * qd + robot.F_s * np.sign(qd)  # eq. 7.83 by hand, not _friction
+        expected = robot.B(q) @ qdd + robot.C(q, qd) @ qd + friction + robot.g(q)
         assert_close(tau, expected, 1e-9, 1e-9, what="RNEA vs B, C, g")
         assert_close(robot.n_(q, qd), expected - robot.B(q) @ qdd, 1e-9, 1e-9, what="n(q, qd)")
 
@@ -167,9 +168,39 @@ def test_regressor_linear_in_parameters(robot, rng):
     assert_close(Y @ robot.parameters(), robot.inverse_dynamics(q, qd, qdd), 1e-9, 1e-9)
 
 
+def _joint_frame_poses(robot: Robot, q: np.ndarray) -> list[np.ndarray]:
+    """T_b^i of the frame of each joint i (where Pinocchio holds body i's inertia), by name
+    from fk_all."""
+    poses = robot.fk_all(q)
+    out = []
+    for jid in range(1, robot.model.njoints):
+        name = robot.model.names[jid]
+        frame = robot.model.frames[robot.frame_id(name)]
+        assert frame.parentJoint == jid, name
+        assert frame.placement.isIdentity(), name
+        out.append(poses[name])
+    return out
+
+
 def test_kinetic_energy(robot, rng):
+    """T = sum_i 1/2 (m_i v_Ci^T v_Ci + w_i^T R_i I_i R_i^T w_i) + 1/2 sum_k I_a,k qd_k^2
+    (book eq. 7.14-7.16, rotor as armature), with each link's v_C and w from central
+    differences of its pose along qd (step 1e-6: truncation ~1e-12, rounding ~1e-10, rel.)."""
     q, qd, _ = _state(robot, rng)
-    assert math.isclose(robot.kinetic_energy(q, qd), 0.5 * qd @ robot.B(q) @ qd, rel_tol=1e-14)
+    h = 1e-6
+    plus, minus = _joint_frame_poses(robot, q + h * qd), _joint_frame_poses(robot, q - h * qd)
+    here = _joint_frame_poses(robot, q)
+    expected = 0.5 * float(robot.armature @ qd**2)
+    for jid, (Tp, Tm, T) in enumerate(zip(plus, minus, here, strict=True), start=1):
+        inertia = robot.model.inertias[jid]
+        m, c, I_local = inertia.mass, inertia.lever, inertia.inertia  # about C, frame i
+        v_C = (Tp[:3, :3] @ c + Tp[:3, 3] - Tm[:3, :3] @ c - Tm[:3, 3]) / (2 * h)
+        W = (Tp[:3, :3] - Tm[:3, :3]) / (2 * h) @ T[:3, :3].T  # Rdot R^T = [w]x
+        w = np.array([W[2, 1], W[0, 2], W[1, 0]])
+        expected += 0.5 * m * v_C @ v_C + 0.5 * w @ T[:3, :3] @ I_local @ T[:3, :3].T @ w
+    assert math.isclose(robot.kinetic_energy(q, qd), expected, rel_tol=1e-7, abs_tol=1e-12)
+    Q = np.stack([q, q])
+    assert_close(robot.kinetic_energy(Q, np.stack([qd, -qd])), [expected] * 2, 1e-12, 1e-7)
 
 
 def test_batches_equal_loops(robot, rng):
@@ -230,15 +261,48 @@ def test_inputs_are_converted_or_refused(robot):
         robot.J_A(q, rep="xyz")
 
 
-def test_continuous_joints_take_one_angle():
+def _kinova_revolute() -> Robot:
+    """kinova with its continuous joints written as revolute ones (their +-2 pi limits are in
+    the file): another Pinocchio joint model (nq = 1), the same kinematics and dynamics."""
+    from pinmodel.library import example_robot
+
+    path, _, ee = example_robot("kinova")
+    text = path.read_text().replace('type="continuous"', 'type="revolute"')
+    return Robot.from_urdf_string(text, ee=ee)
+
+
+def test_continuous_joints_take_one_angle(rng):
+    """fk, J, B, g and RNEA of the continuous-joint kinova equal those of the same URDF with
+    revolute joints (two Pinocchio joint models, no shared conversion), also past +-pi."""
+    robot, revolute = Robot.from_example("kinova"), _kinova_revolute()
+    assert robot.model.nq == robot.n + 3
+    assert revolute.model.nq == revolute.n == robot.n
+    assert robot.continuous_joints == (0, 3, 5)
+    assert revolute.continuous_joints == ()
+    for q in [np.linspace(-1, 1, robot.n), rng.uniform(-6, 6, robot.n)]:
+        qd, qdd = rng.normal(size=robot.n), rng.normal(size=robot.n)
+        assert_close(robot.fk(q), revolute.fk(q), 1e-12, what="fk")
+        assert_close(robot.J(q), revolute.J(q), 1e-12, what="J")
+        assert_close(robot.B(q), revolute.B(q), 1e-12, 1e-12, what="B")
+        assert_close(robot.g(q), revolute.g(q), 1e-12, 1e-12, what="g")
+        tau = robot.inverse_dynamics(q, qd, qdd)
+        assert_close(tau, revolute.inverse_dynamics(q, qd, qdd), 1e-10, 1e-12, what="RNEA")
+        assert_close(robot.forward_dynamics(q, qd, tau), qdd, 1e-8, 1e-8, what="ABA")
+    Q = rng.uniform(-6, 6, (3, robot.n))
+    assert_close(robot.fk(Q), revolute.fk(Q), 1e-12, what="batch fk")
+
+
+def test_to_pinocchio_layout():
+    """(cos, sin) in place of each continuous joint's angle (joints 0, 3 and 5 of kinova),
+    written out by hand; a fresh array also when no joint is continuous."""
     robot = Robot.from_example("kinova")
-    assert robot.model.nq > robot.n
-    q = np.linspace(-1, 1, robot.n)
-    config = robot.to_pinocchio(q)
-    data = robot.model.createData()
-    pin.forwardKinematics(robot.model, data, config)
-    fid = robot.model.getFrameId(robot.ee)
-    assert_close(pin.updateFramePlacement(robot.model, data, fid).homogeneous, robot.fk(q), 0.0)
+    q = np.array([0.3, -0.2, 0.1, 2.5, 0.7, -3.0])
+    c, s = math.cos, math.sin
+    expected = [c(0.3), s(0.3), -0.2, 0.1, c(2.5), s(2.5), 0.7, c(-3.0), s(-3.0)]
+    assert_close(robot.to_pinocchio(q), expected, 0.0, what="to_pinocchio")
+    revolute = _kinova_revolute()
+    config = revolute.to_pinocchio(q)
+    assert_close(config, q, 0.0, what="revolute to_pinocchio")
 
 
 def test_continuous_robot_refuses_a_pinocchio_configuration():
@@ -303,3 +367,62 @@ def test_effort_and_velocity_limits_from_the_table():
     robot = Robot.from_dh(table)
     assert_close(robot.effort_limit, [r.joint_limits.effort for r in table.rows], 0.0)
     assert_close(robot.velocity_limit, [r.joint_limits.velocity for r in table.rows], 0.0)
+
+
+_FRICTION_URDF = """<robot name="two_link_friction">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.2 0 0"/><mass value="1.5"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.03"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.15 0 0.05"/><mass value="0.8"/>
+    <inertia ixx="0.004" ixy="0" ixz="0" iyy="0.005" iyz="0" izz="0.006"/></inertial></link>
+  <link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="2"/>{d1}</joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="2"/>{d2}</joint>
+  <joint name="tool_joint" type="fixed"><parent link="l2"/><child link="tool"/>
+    <origin xyz="0.3 0 0"/></joint>
+</robot>"""
+
+
+def _friction_robots() -> tuple[Robot, Robot]:
+    """The same two links with F_v = [0.3, 0.7], F_s = [0.2, 0.5], and without friction."""
+    with_friction = _FRICTION_URDF.format(
+        d1='<dynamics damping="0.3" friction="0.2"/>', d2='<dynamics damping="0.7" friction="0.5"/>'
+    )
+    return (
+        Robot.from_urdf_string(with_friction, ee="tool"),
+        Robot.from_urdf_string(_FRICTION_URDF.format(d1="", d2=""), ee="tool"),
+    )
+
+
+def test_friction_hand_values(rng):
+    """F_v qd + F_s sgn(qd) at qd = [0.4, -0.9]: [0.3 0.4 + 0.2, -0.7 0.9 - 0.5] =
+    [0.32, -1.13] (by hand); zero at rest; RNEA adds it, ABA takes it off (the same robot
+    without <dynamics> is the other side)."""
+    robot, frictionless = _friction_robots()
+    qd = np.array([0.4, -0.9])
+    assert_close(robot.friction(qd), [0.32, -1.13], 1e-15, what="friction")
+    assert_close(robot.friction(np.stack([qd, -qd])), [[0.32, -1.13], [-0.32, 1.13]], 1e-15)
+    assert_close(robot.friction(np.zeros(2)), [0.0, 0.0], 0.0, what="friction at rest")
+    assert_close(robot.friction([0.0, 2.0]), [0.0, 1.9], 1e-15, what="one joint at rest")
+    q, qdd = np.array([0.5, -0.3]), np.array([1.2, -0.4])
+    tau = robot.inverse_dynamics(q, qd, qdd)
+    assert_close(tau - frictionless.inverse_dynamics(q, qd, qdd), [0.32, -1.13], 1e-12)
+    assert_close(robot.n_(q, qd) - frictionless.n_(q, qd), [0.32, -1.13], 1e-12, what="n")
+    assert_close(robot.forward_dynamics(q, qd, tau), qdd, 1e-10, what="ABA with friction")
+    Q, QD = np.stack([q, q]), np.stack([qd, -qd])
+    tau_batch = robot.inverse_dynamics(Q, QD, np.stack([qdd, qdd]))
+    free = frictionless.inverse_dynamics(Q, QD, np.stack([qdd, qdd]))
+    assert_close(tau_batch - free, [[0.32, -1.13], [-0.32, 1.13]], 1e-12, what="batch RNEA")
+    assert_close(robot.forward_dynamics(Q, QD, tau_batch), [qdd, qdd], 1e-10, what="batch ABA")
+
+
+def test_friction_is_dissipative(rng):
+    """The friction power qd . (F_v qd + F_s sgn(qd)) >= 0 for every qd: a sign error on
+    either term makes it negative somewhere."""
+    robot, _ = _friction_robots()
+    QD = rng.normal(size=(200, 2)) * np.array([[0.05], [3.0]]).repeat(100, axis=0)
+    power = np.einsum("ki,ki->k", QD, robot.friction(QD))
+    assert (power > 0).all(), power.min()
