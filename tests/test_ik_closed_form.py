@@ -528,5 +528,6 @@ def test_closed_form_does_not_import_pinocchio():
         elif isinstance(node, ast.ImportFrom) and node.module:
             imported.add(node.module.split(".")[0])
     assert "pinocchio" not in imported
+    imported.discard("mutmut")  # mutation testing's trampolines (a copy of the module under test)
     allowed = {"__future__", "logging", "math", "collections", "dataclasses", "numpy", "pinmodel"}
     assert imported <= allowed

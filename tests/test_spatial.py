@@ -533,4 +533,5 @@ def test_public_names_exported() -> None:
     public = {n for n, v in vars(sp).items() if callable(v) and not n.startswith("_")}
     public -= {"ArrayLike", "NDArray", "FloatArray", "InputError", "annotations"}
     public = {n for n in public if getattr(sp, n).__module__ == sp.__name__}
+    public = {n for n in public if "__mutmut_" not in n}  # mutmut's copies of each function
     assert public <= set(sp.__all__), public - set(sp.__all__)
