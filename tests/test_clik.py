@@ -316,3 +316,33 @@ def test_bad_tracking_gains(panda, bad):
         track(panda, t, P, R, V, q0=PANDA_START, K_P=bad)
     with pytest.raises(InputError, match="K_D"):
         track(panda, t, P, R, V, q0=PANDA_START, K_D=bad)
+
+
+def test_solve_and_track_leave_their_inputs_unmodified(panda, rng):
+    """q0 (here beyond a joint limit, so the first iterate is clipped), the target (matrix or
+    (p, R)) and the tracked path come back as they went in; the result is a new array."""
+    q_true = panda.random_q(seed=rng)
+    T = panda.fk(q_true)
+    q0 = q_true + 0.05
+    q0[3] = panda.upper[3] + 0.5
+    saved_q0, saved_T = q0.copy(), T.copy()
+    for target in (T, (T[:3, 3], T[:3, :3])):
+        res = solve(
+            panda, target, q0=q0, restarts=3, seed=1, tol=1e-6, null_space=Manipulability(panda)
+        )
+        assert res.success, res.reason
+        assert_close(q0, saved_q0, 0.0, what="q0 after solve")
+        assert_close(T, saved_T, 0.0, what="target after solve")
+        res.q[:] = 0.0
+        assert_close(q0, saved_q0, 0.0, what="q0 after writing into the result")
+    t = np.array([0.0, 0.01, 0.02])
+    p_d = np.stack([T[:3, 3]] * 3)
+    R_d = np.stack([T[:3, :3]] * 3)
+    v_d = np.zeros((3, 6))
+    q_start = q_true.copy()
+    inputs = [t, p_d, R_d, v_d, q_start]
+    saved = [x.copy() for x in inputs]
+    out = track(panda, t, p_d, R_d, v_d, q0=q_start, second_order=True, a_d=v_d)
+    for x, x_saved in zip(inputs, saved, strict=True):
+        assert_close(x, x_saved, 0.0, what="track input")
+    assert not np.shares_memory(out.q, q_start)

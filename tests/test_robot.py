@@ -426,3 +426,61 @@ def test_friction_is_dissipative(rng):
     QD = rng.normal(size=(200, 2)) * np.array([[0.05], [3.0]]).repeat(100, axis=0)
     power = np.einsum("ki,ki->k", QD, robot.friction(QD))
     assert (power > 0).all(), power.min()
+
+
+def test_batched_statics_equal_the_loop(rng):
+    """joint_torques on (N, n) q with (N, 6) h, (N, n) q with one h, and one q with (N, 6) h,
+    each row against tau = J(q_k)^T h_k of the single path, and the virtual-work identity
+    h . (J qd) = tau . qd per row."""
+    robot = Robot.from_dh("puma560")
+    Q = robot.random_q(4, rng)
+    H = rng.normal(size=(4, 6))
+    QD = rng.normal(size=Q.shape)
+    cases = [(Q, H), (Q, H[0]), (Q[0], H)]
+    for q_in, h_in in cases:
+        tau = robot.joint_torques(q_in, h_in)
+        assert tau.shape == (4, robot.n)
+        for k in range(4):
+            q_k = q_in[k] if q_in.ndim == 2 else q_in
+            h_k = h_in[k] if h_in.ndim == 2 else h_in
+            assert_close(tau[k], robot.J(q_k).T @ h_k, 1e-12, 1e-12, what="batch statics")
+            power = h_k @ (robot.J(q_k) @ QD[k])
+            assert math.isclose(tau[k] @ QD[k], power, rel_tol=1e-12, abs_tol=1e-12)
+
+
+def test_locking_a_continuous_joint(rng):
+    """kinova with continuous joint 1 locked at 0.7 rad ((cos, sin) in Pinocchio) is the full
+    robot with q_1 = 0.7: fk, J without column 1, and B without row and column 1."""
+    full = Robot.from_example("kinova")
+    locked = Robot.from_example("kinova", locked={"j2s6s200_joint_1": 0.7})
+    assert locked.n == full.n - 1
+    assert locked.continuous_joints == (2, 4)
+    for _ in range(3):
+        q = locked.random_q(seed=rng)
+        q_full = np.concatenate([[0.7], q])
+        assert_close(locked.fk(q), full.fk(q_full), 1e-12, what="fk")
+        assert_close(locked.J(q), full.J(q_full)[:, 1:], 1e-12, what="J")
+        assert_close(locked.B(q), full.B(q_full)[1:, 1:], 1e-12, 1e-12, what="B")
+    with pytest.raises(InputError, match="finite"):
+        Robot.from_example("kinova", locked={"j2s6s200_joint_1": math.nan})
+
+
+def test_equal_joint_limits_fix_the_joint():
+    """lower == upper is a valid (degenerate) range: accepted by the URDF validation and a DH
+    row, and random_q returns exactly that value."""
+    from pinmodel.dh.table import JointLimits
+
+    text = _FRICTION_URDF.format(d1="", d2="").replace(
+        '<limit lower="-3" upper="3" effort="10" velocity="2"/></joint>\n  <joint name="tool',
+        '<limit lower="0.25" upper="0.25" effort="10" velocity="2"/></joint>\n  <joint name="tool',
+    )
+    robot = Robot.from_urdf_string(text, ee="tool")
+    assert_close(robot.lower, [-3.0, 0.25], 0.0, what="lower")
+    assert_close(robot.upper, [3.0, 0.25], 0.0, what="upper")
+    Q = robot.random_q(20, seed=3)
+    assert (Q[:, 1] == 0.25).all()
+    assert np.ptp(Q[:, 0]) > 0
+    limits = JointLimits(lower=-0.5, upper=-0.5)
+    assert limits.lower == limits.upper == -0.5
+    with pytest.raises(ModelError, match="lower"):
+        JointLimits(lower=-0.5, upper=-0.5 - 1e-12)

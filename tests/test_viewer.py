@@ -467,6 +467,22 @@ def test_sandbox_refuses_collada_textures_out_of_the_package(workspace: Path, te
     assert info.value.link == "arm"
 
 
+def test_sandbox_refuses_a_symlinked_texture_out_of_the_package(workspace: Path) -> None:
+    """A texture named inside the package (no '..', relative) but symlinked to a file outside
+    it: the check resolves the link, so it is refused; a symlink inside the package is fine."""
+    (workspace.parents[1] / "secret.png").write_bytes(b"\x89PNG\r\n\x1a\nSECRET")
+    (workspace / "meshes" / "escape.png").symlink_to(workspace.parents[1] / "secret.png")
+    (workspace / "meshes" / "m.dae").write_text(_DAE.format(texture="escape.png"))
+    with pytest.raises(MeshSandboxError, match="outside the mesh's package root") as info:
+        _check(workspace, "package://mypkg/meshes/m.dae")
+    assert info.value.file == "escape.png"
+    assert info.value.link == "arm"
+    (workspace / "meshes" / "inside.png").symlink_to(workspace / "meshes" / "tex.png")
+    (workspace / "meshes" / "m.dae").write_text(_DAE.format(texture="inside.png"))
+    result = _check(workspace, "package://mypkg/meshes/m.dae")
+    assert result.meshes == ((workspace / "meshes" / "m.dae").resolve(),)
+
+
 def test_sandbox_refuses_obj_material_libraries_out_of_the_package(workspace: Path) -> None:
     (workspace / "meshes" / "m.obj").write_text("mtllib ../../../secret.mtl\nv 0 0 0\n")
     with pytest.raises(MeshSandboxError, match=re.escape("'..' segments")):
