@@ -126,3 +126,120 @@ def test_apply_names_non_numeric_points():
         sp.apply(_I4, "abc")
     with pytest.raises(InputError, match=r"^points: expected shape"):
         sp.apply(_I4, np.zeros((2, 2)))
+
+
+# ----------------------------------------------------------------------------------------------
+# dh
+# ----------------------------------------------------------------------------------------------
+
+_ONE_LINK = """{base}
+[robot]
+name = "one"
+convention = "standard"
+
+[[link]]
+type = "revolute"
+a = 0.5
+alpha = 0.0
+d = 0.0
+"""
+
+
+def _Rz(t: float) -> np.ndarray:
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _Ry(t: float) -> np.ndarray:
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _Rx(t: float) -> np.ndarray:
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def test_dh_file_base_and_tool_placements():
+    """[base] and [tool]: T = [Rz(rpy0) Ry(rpy1) Rx(rpy2), xyz] (book order yaw, pitch, roll),
+    each field defaulting to zero; fk(0) = T_b^0 Tx(0.5) T_n^e, all written out here."""
+    from pinmodel.dh import loads_dh
+
+    base = "[base]\nxyz = [0.1, -0.2, 0.3]\nrpy = [0.3, -0.2, 0.5]\n[tool]\nxyz = [0.0, 0.0, 0.1]\n"
+    table = loads_dh(_ONE_LINK.format(base=base))
+    T_b = np.eye(4)
+    T_b[:3, :3] = _Rz(0.3) @ _Ry(-0.2) @ _Rx(0.5)
+    T_b[:3, 3] = [0.1, -0.2, 0.3]
+    T_e = np.eye(4)
+    T_e[2, 3] = 0.1
+    assert_close(table.T_base, T_b, 1e-15, what="T_base")
+    assert_close(table.T_tool, T_e, 0.0, what="T_tool")
+    A1 = np.eye(4)
+    A1[0, 3] = 0.5
+    assert_close(table.fk(np.zeros(1)), T_b @ A1 @ T_e, 1e-15, what="fk(0)")
+    rpy_only = loads_dh(_ONE_LINK.format(base="[base]\nrpy = [0.0, 0.4, 0.0]\n"))
+    T_b = np.eye(4)
+    T_b[:3, :3] = _Ry(0.4)
+    assert_close(rpy_only.T_base, T_b, 1e-15, what="T_base from rpy only")
+    assert_close(rpy_only.T_tool, np.eye(4), 0.0, what="no tool")
+
+
+@pytest.mark.parametrize(
+    ("base", "where"),
+    [
+        ("base = 5\n", "[base]: expected a table"),
+        ("[base]\nxyz = [0, 0, 0]\nrpz = [0, 0, 0]\n", "[base]: unknown field 'rpz'"),
+        ("[base]\nxyz = [0, 'a', 0]\n", "[base].xyz[1]: "),
+        ("[base]\nrpy = [0, 0, '1 +']\n", "[base].rpy[2]: "),
+        ("[tool]\nrpy = [0, 0]\n", "[tool].rpy: expected a list of 3 numbers"),
+    ],
+)
+def test_dh_file_placement_errors_say_where(base, where):
+    from pinmodel.dh import loads_dh
+    from pinmodel.errors import DHFileError
+
+    with pytest.raises(DHFileError) as info:
+        loads_dh(_ONE_LINK.format(base=base), path="one.toml")
+    assert str(info.value).startswith(f"one.toml: {where}"), str(info.value)
+
+
+def test_from_rows_names_unnamed_rows_and_keeps_the_convention():
+    """Rows with the default names become link<i>/joint<i>; a named row keeps its names; the
+    convention argument is used: modified A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(q_i) (by hand)."""
+    from pinmodel.dh import DHRow, DHTable
+    from pinmodel.dh.table import Convention
+
+    rows = [DHRow(a=0.0, alpha=0.0), DHRow(a=0.7, alpha=math.pi / 2, name="upper")]
+    table = DHTable.from_rows(rows, convention="modified")
+    assert table.convention is Convention.MODIFIED
+    assert [r.name for r in table.rows] == ["link1", "upper"]
+    assert [r.joint_name for r in table.rows] == ["joint1", "joint"]
+    q = np.array([0.3, -0.4])
+    A = []
+    for (a, alpha), qi in zip([(0.0, 0.0), (0.7, math.pi / 2)], q, strict=True):
+        T = np.eye(4)
+        T[:3, :3] = _Rx(alpha) @ _Rz(qi)
+        T[:3, 3] = [a, 0.0, 0.0]
+        A.append(T)
+    assert_close(table.fk(q), A[0] @ A[1], 1e-15, what="modified fk")
+    dicts = DHTable.from_rows([{"a": 0.2}, {"a": 0.3, "name": "b", "joint_name": "jb"}])
+    assert [r.name for r in dicts.rows] == ["link1", "b"]
+    assert [r.joint_name for r in dicts.rows] == ["joint1", "jb"]
+    assert dicts.convention is Convention.STANDARD
+
+
+# ----------------------------------------------------------------------------------------------
+# viewer server (in process: its other tests drive it as a subprocess)
+# ----------------------------------------------------------------------------------------------
+
+
+def test_allowed_host_headers_are_the_loopback_names_and_the_extras_with_the_port():
+    """Host values, written out: loopback names, extras lower-cased and stripped, a bare IPv6
+    literal bracketed, each with the port."""
+    pytest.importorskip("meshcat")
+    from pinmodel.viewer._server import allowed_host_headers
+
+    assert allowed_host_headers(7000) == {"localhost:7000", "127.0.0.1:7000", "[::1]:7000"}
+    got = allowed_host_headers(81, [" Robot.LAN ", "fe80::1", "[::2]"])
+    loopback = {"localhost:81", "127.0.0.1:81", "[::1]:81"}
+    assert got == loopback | {"robot.lan:81", "[fe80::1]:81", "[::2]:81"}
