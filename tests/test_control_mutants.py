@@ -1,0 +1,109 @@
+"""Control paths no other test runs, each against the documented law written out by hand
+(issue 10, mutation testing)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from helpers import assert_close
+from pinmodel.control import PID, VelocityEstimator
+
+Z = np.zeros(1)
+
+
+def _run(pid: PID, q: float, calls: int, ff: float = 0.0) -> tuple[list[float], list[float]]:
+    """Taus and integrals of ``calls`` calls at a fixed error e = 0 - q."""
+    taus, integrals = [], []
+    for k in range(calls):
+        tau = pid(0.1 * k, np.array([q]), Z, Z, Z, Z)
+        taus.append(float(tau[0]))
+        integrals.append(float(pid.integral[0]))
+    return taus, integrals
+
+
+# -- the negative side of the saturation -------------------------------------------------------
+def test_negative_saturation_clamp_stops_the_integral():
+    """u < -tau_max with e < 0 (pushing further): tau = -tau_max and the integral holds."""
+    pid = PID(10.0, 5.0, 0.0, tau_max=2.0, anti_windup="clamp", n=1, dt=0.1)
+    taus, integrals = _run(pid, q=1.0, calls=6)  # e = -1, u = -10 + u_I
+    assert taus == [-2.0] * 6
+    assert integrals == [0.0] * 6
+
+
+def test_negative_saturation_clamp_integrates_when_the_error_pulls_back():
+    """u < -tau_max from the feed-forward, e > 0: the error drives u out, so it integrates."""
+    pid = PID(
+        10.0,
+        5.0,
+        0.0,
+        tau_max=2.0,
+        anti_windup="clamp",
+        feedforward=lambda *a: np.array([-10.0]),
+        n=1,
+        dt=0.1,
+    )
+    taus, integrals = _run(pid, q=-0.1, calls=5)  # e = 0.1, u = 1 - 10 + u_I
+    assert taus == [-2.0] * 5
+    # u_I,k = k h K_I e = 0.05 k (the rate of call k - 1 is added at call k)
+    assert_close(integrals, 0.05 * np.arange(5), 1e-15, what="u_I")
+
+
+def test_negative_saturation_without_anti_windup_winds_up():
+    pid = PID(10.0, 5.0, 0.0, tau_max=2.0, anti_windup="none", n=1, dt=0.1)
+    taus, integrals = _run(pid, q=1.0, calls=4)
+    assert taus == [-2.0] * 4
+    assert_close(integrals, -0.5 * np.arange(4), 1e-15, what="u_I winds up at K_I e h")
+
+
+def test_negative_saturation_back_calculation():
+    """r = K_I e + K_b (sat(u) - u), u_I,k = u_I,k-1 + h r_k-1, with sat(u) = -tau_max."""
+    Kp, Ki, Kb, tau_max, h, e = 10.0, 5.0, 2.0, 2.0, 0.1, -1.0
+    pid = PID(Kp, Ki, 0.0, tau_max=tau_max, anti_windup="back_calculation", Kb=Kb, n=1, dt=h)
+    taus, integrals = _run(pid, q=-e, calls=6)
+    u_I, rate, expected_tau, expected_int = 0.0, 0.0, [], []
+    for _ in range(6):
+        u_I += h * rate
+        u = Kp * e + u_I
+        sat = max(min(u, tau_max), -tau_max)
+        expected_tau.append(sat)
+        expected_int.append(u_I)
+        rate = Ki * e + (Kb * (sat - u) if sat != u else 0.0)
+    # by hand: u_I = 0, 1.1, 1.98, ... (rate 11, 8.8, ... = -5 + 2 (8 - u_I))
+    assert_close(expected_int[:3], [0.0, 1.1, 1.98], 1e-12, what="hand recurrence")
+    assert_close(taus, expected_tau, 1e-12, what="tau")
+    assert_close(integrals, expected_int, 1e-12, what="u_I")
+    assert taus == [-2.0] * 6
+
+
+def test_back_calculation_default_Kb_is_sqrt_Ki_over_Kd():
+    """Default K_b = 1/T_t, T_t = sqrt(K_D / K_I); K_I / K_P without derivative action."""
+    pid = PID([10.0, 10.0, 10.0], [4.0, 4.0, 0.0], [1.0, 0.0, 1.0], tau_max=1.0)
+    assert_close(pid.Kb, [2.0, 0.4, 0.0], 1e-15, what="Kb")
+
+
+# -- the velocity estimator returns fresh arrays -----------------------------------------------
+@pytest.mark.parametrize("cutoff_hz", [None, 5.0])
+def test_velocity_estimator_outputs_are_fresh(cutoff_hz):
+    dt = 0.01
+    est = VelocityEstimator(dt, cutoff_hz)
+    a = 0.0 if cutoff_hz is None else math.exp(-2 * math.pi * cutoff_hz * dt)
+    samples = [np.array([0.0, 1.0]), np.array([0.02, 0.97]), np.array([0.05, 0.95])]
+    outputs = []
+    qd_expected = np.zeros(2)
+    for k, q_m in enumerate(samples):
+        given = q_m.copy()
+        out = est(q_m)
+        assert out is not q_m
+        assert all(out is not o for o in outputs)
+        if k > 0:
+            v = (samples[k] - samples[k - 1]) / dt
+            qd_expected = a * qd_expected + (1 - a) * v
+        assert_close(out, qd_expected, 1e-12, what=f"qd_{k}")
+        outputs.append(out)
+        out += 100.0  # the caller scribbles on the estimate ...
+        q_m += 100.0  # ... and on its measurement buffer
+        samples[k] = given  # (keep the true sample for the expected value)
+    assert_close(outputs[2] - 100.0, qd_expected, 1e-12, what="last estimate")

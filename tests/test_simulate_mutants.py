@@ -1,0 +1,164 @@
+"""Simulation paths no other test runs, each against a hand computation (issue 10).
+
+The plant is a horizontal planar RR arm (gravity along -z, joint axes z: no gravity torque) of
+0.6 m + 0.4 m, so a held torque accelerates it and nothing else does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from helpers import assert_close
+from pinmodel.control import Encoder
+from pinmodel.robot import Robot
+from pinmodel.simulate import simulate
+
+_INERTIAL = (
+    '<inertial><origin xyz="{x} 0 0"/><mass value="{m}"/>'
+    '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>'
+)
+
+
+def _rr(joint1: str = "revolute", limits2: tuple[float, float] = (-0.2, 0.2)) -> Robot:
+    lim1 = '<limit lower="-3" upper="3" effort="10" velocity="5"/>' if joint1 == "revolute" else ""
+    text = f"""<robot name="rr">
+  <link name="base"/>
+  <link name="l1">{_INERTIAL.format(x=0.3, m=2.0)}</link>
+  <link name="l2">{_INERTIAL.format(x=0.2, m=1.0)}</link>
+  <link name="tool"/>
+  <joint name="j1" type="{joint1}"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/>{lim1}</joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.6 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="{limits2[0]}" upper="{limits2[1]}" effort="10" velocity="5"/></joint>
+  <joint name="j3" type="fixed"><parent link="l2"/><child link="tool"/>
+    <origin xyz="0.4 0 0"/></joint>
+</robot>"""
+    return Robot.from_urdf_string(text, ee="tool")
+
+
+class _Recorder:
+    """A controller that records what it is given and returns a held torque."""
+
+    def __init__(self, tau):
+        self.tau = np.asarray(tau, dtype=np.float64)
+        self.calls: list[tuple[float, np.ndarray, np.ndarray]] = []
+
+    def reset(self, dt=None):
+        self.calls.clear()
+
+    def __call__(self, t, q, qd, q_d, qd_d, qdd_d):
+        self.calls.append((t, np.array(q), np.array(qd)))
+        return self.tau
+
+
+def test_encoder_velocity_is_the_backward_difference_over_the_control_period():
+    """With an encoder and no estimator, qd_m = (q_m,k - q_m,k-1) / control_dt, control_dt > dt."""
+    robot = _rr(limits2=(-3.0, 3.0))
+    dt, control_dt, cpr = 1e-3, 4e-3, 4096
+    ctrl = _Recorder([0.8, -0.5])
+    res = simulate(
+        robot,
+        duration=0.2,
+        dt=dt,
+        controller=ctrl,
+        encoder=Encoder(cpr),
+        control_dt=control_dt,
+        check_step=False,
+    )
+    times = np.array([c[0] for c in ctrl.calls])
+    assert_close(times, np.arange(len(times)) * control_dt, 1e-12, what="control instants")
+    assert len(times) == 51  # t = 0, 4 ms, ..., 200 ms
+    resolution = 2 * np.pi / cpr
+    Q_sampled = res.q[::4]  # the state at the control instants
+    q_m_expected = np.round(Q_sampled / resolution) * resolution
+    q_m = np.array([c[1] for c in ctrl.calls])
+    assert_close(q_m, q_m_expected, 1e-12, what="q_m")
+    qd_m = np.array([c[2] for c in ctrl.calls])
+    assert_close(qd_m[0], np.zeros(2), 0.0, what="first estimate (no previous sample)")
+    expected = np.diff(q_m_expected, axis=0) / control_dt
+    assert_close(qd_m[1:], expected, 1e-9, what="backward difference")
+    # and the estimate follows the true velocity to a count per period (plus the lag)
+    assert np.abs(qd_m[-1] - res.qd[-1]).max() < resolution / control_dt + 0.05
+    assert np.abs(res.qd[-1]).min() > 0.5  # it did move
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_clamp_holds_the_joint_and_zeroes_its_velocity(sign):
+    robot = _rr()
+    tau = np.array([0.0, 0.3 * sign])
+    res = simulate(
+        robot,
+        duration=0.5,
+        dt=1e-3,
+        torque=lambda t, q, qd: tau,
+        limits="clamp",
+        check_step=False,
+    )
+    limit = 0.2 * sign
+    hit = np.flatnonzero(np.abs(res.q[:, 1]) >= 0.2)
+    assert hit.size > 100, "the joint reaches its limit well before the end"
+    first = hit[0]
+    assert np.all(res.q[first:, 1] == limit), "held exactly at the limit"
+    assert np.all(res.qd[first:, 1] == 0.0), "its velocity is reset at each clamp"
+    assert np.all(np.abs(res.q[:first, 1]) < 0.2)
+    assert [e["joint"] for e in res.meta["limit_events"]] == ["j2"]
+    # before the limit the arm starts from rest under a held torque: as a check of the plant,
+    # joint 2 covers 0.2 rad in about sqrt(2 * 0.2 / |qdd_2(0)|)
+    qdd0 = robot.forward_dynamics(np.zeros(2), np.zeros(2), tau)
+    t_hit = np.sqrt(2 * 0.2 / abs(qdd0[1]))
+    assert abs(res.t[first] - t_hit) < 0.2 * t_hit
+    # the reported run crosses the limit instead (the clamp is what holds it)
+    free = simulate(robot, duration=0.5, dt=1e-3, torque=lambda t, q, qd: tau, check_step=False)
+    assert np.abs(free.q[-1, 1]) > 0.3
+
+
+def test_clamp_leaves_a_continuous_joint_free():
+    """A continuous joint has no limit: past +-pi, clamp runs exactly as report does."""
+    robot = _rr("continuous", limits2=(-3.0, 3.0))
+    tau = np.array([5.0, 0.0])
+    runs = [
+        simulate(
+            robot,
+            duration=1.2,
+            dt=1e-3,
+            torque=lambda t, q, qd: tau,
+            limits=mode,
+            check_step=False,
+        )
+        for mode in ("clamp", "report")
+    ]
+    assert runs[0].q[-1, 0] > np.pi  # past the [-pi, pi] range of the sampler
+    assert_close(runs[0].q, runs[1].q, 0.0, what="q, clamp vs report")
+    assert_close(runs[0].qd, runs[1].qd, 0.0, what="qd, clamp vs report")
+    assert runs[0].meta["limit_events"] == []
+
+
+def test_equal_limits_hold_the_joint_under_clamp():
+    """lower == upper: clamp holds the joint at that value with zero velocity."""
+    robot = _rr(limits2=(0.3, 0.3))
+    tau = np.array([0.5, 0.0])
+    res = simulate(
+        robot,
+        duration=0.1,
+        dt=1e-3,
+        q0=[0.0, 0.3],
+        torque=lambda t, q, qd: tau,
+        limits="clamp",
+        check_step=False,
+    )
+    assert np.all(res.q[:, 1] == 0.3)
+    assert np.all(res.qd[:, 1] == 0.0)
+    assert res.meta["limit_events"][0]["joint"] == "j2"
+    stopped = simulate(
+        robot,
+        duration=0.1,
+        dt=1e-3,
+        q0=[0.0, 0.3],
+        torque=lambda t, q, qd: tau,
+        limits="stop",
+        check_step=False,
+    )
+    assert stopped.meta["stop_reason"] == "limits"
+    assert len(stopped.t) == 1
