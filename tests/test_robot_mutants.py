@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from helpers import assert_close
+from pinmodel.errors import InputError, ModelError
 from pinmodel.robot import Robot
 
 A1 = A2 = 1.0  # two_link_planar.toml
@@ -141,3 +142,141 @@ def test_equal_limits_are_kept_and_sampled():
     assert np.all(Q[:, 1] == 0.3)
     assert np.all((Q[:, 0] >= -3.0) & (Q[:, 0] <= 3.0))
     assert np.ptp(Q[:, 0]) > 1.0
+
+
+# -- analytical Jacobian and J_dot against the closed forms --------------------------------------
+def test_J_A_defaults_to_zyz_and_takes_a_frame(rng):
+    robot = Robot.from_dh("puma560")
+    q = robot.random_q(seed=rng)
+    assert_close(robot.J_A(q), robot.J_A(q, "zyz"), 0.0, what="default rep")
+    assert_close(robot.euler(q), robot.euler(q, "zyz"), 0.0, what="default rep of euler")
+    # RPY of the planar arm: phi = q1 + q2 (yaw), theta = psi = 0, so xdot = [pdot; q1d + q2d, 0, 0]
+    planar = Robot.from_urdf_string(_planar_urdf("revolute"), ee="tool")
+    Q = np.array([[0.3, 0.5], [-1.0, 0.4], [2.0, -0.7]])
+    J_A = planar.J_A(Q, "rpy")
+    assert J_A.shape == (3, 6, 2)
+    for q, Ja in zip(Q, J_A, strict=True):
+        expected = _J_planar(q, 0.6, 0.4)
+        expected[3:] = [[1.0, 1.0], [0.0, 0.0], [0.0, 0.0]]
+        assert_close(Ja, expected, 1e-12, what="J_A rpy, planar")
+        assert_close(planar.euler(q, "rpy"), [q.sum(), 0.0, 0.0], 1e-12, what="rpy angles")
+    # the frame of link 2 (at the elbow): p = 0.6 (c1, s1), yaw q1 + q2
+    q = np.array([0.3, 0.5])
+    J_l2 = planar.J_A(q, "rpy", frame="l2")
+    expected = np.zeros((6, 2))
+    expected[:2, 0] = 0.6 * np.array([-math.sin(0.3), math.cos(0.3)])
+    expected[3] = [1.0, 1.0]
+    assert_close(J_l2, expected, 1e-12, what="J_A rpy of frame l2")
+
+
+def test_J_dot_closed_form_one_joint_and_batch():
+    """p = 0.6 (c1, s1) + 0.4 (c12, s12) with q1 locked: dJ/dt = -0.4 qd2 (c12, s12) (n = 1)."""
+    q1 = 0.7
+    one = Robot.from_urdf_string(_planar_urdf(), ee="tool", locked={"j1": q1})
+    for q2, qd2 in ((0.4, 1.5), (-1.2, -0.8)):
+        J_dot = one.J_dot([q2], [qd2])
+        expected = np.zeros((6, 1))
+        expected[:2, 0] = -0.4 * qd2 * np.array([math.cos(q1 + q2), math.sin(q1 + q2)])
+        assert J_dot.shape == (6, 1)
+        assert_close(J_dot, expected, 1e-12, what="J_dot, n = 1")
+    # two joints, batch, and at the elbow frame: p = 0.6 (c1, s1), dJ/dt = -0.6 qd1 (c1, s1)
+    two = Robot.from_urdf_string(_planar_urdf("revolute"), ee="tool")
+    Q = np.array([[0.3, 0.5], [-1.0, 0.4], [2.0, -0.7]])
+    QD = np.array([[1.0, -2.0], [0.5, 0.5], [-1.5, 0.2]])
+    J_dot = two.J_dot(Q, QD, frame="l2")
+    assert J_dot.shape == (3, 6, 2)
+    for (a, _), (ad, _), Jd in zip(Q, QD, J_dot, strict=True):
+        expected = np.zeros((6, 2))
+        expected[:2, 0] = -0.6 * ad * np.array([math.cos(a), math.sin(a)])
+        assert_close(Jd, expected, 1e-12, what="J_dot of frame l2")
+
+
+def test_ee_velocity_of_a_frame():
+    planar = Robot.from_urdf_string(_planar_urdf("revolute"), ee="tool")
+    q, qd = np.array([0.3, 0.5]), np.array([1.0, -2.0])
+    v = planar.ee_velocity(q, qd, frame="l2")  # the elbow: 0.6 qd1 (-s1, c1), omega_z = qd1+qd2
+    expected = [-0.6 * math.sin(0.3), 0.6 * math.cos(0.3), 0.0, 0.0, 0.0, -1.0]
+    assert_close(v, expected, 1e-12, what="v of frame l2")
+    assert planar.model.frames[planar.frame_id("l2")].name == "l2"
+
+
+# -- wrenches: tau = RNEA + J^T h_e and B (qdd_h - qdd_0) = -J^T h_e --------------------------
+def test_inverse_and_forward_dynamics_with_batched_wrenches(planar, rng):
+    N = 3  # neither n = 2 nor 6, so a swapped dimension cannot pass
+    Q = rng.uniform(-math.pi, math.pi, size=(N, 2))
+    QD = rng.normal(size=(N, 2))
+    QDD = rng.normal(size=(N, 2))
+    H = rng.normal(size=(N, 6))
+    JTh = np.array([_J_planar(q).T @ h for q, h in zip(Q, H, strict=True)])
+    free = planar.inverse_dynamics(Q, QD, QDD)
+    for h_arg, expected in ((H, JTh), (H[0], np.array([_J_planar(q).T @ H[0] for q in Q]))):
+        tau = planar.inverse_dynamics(Q, QD, QDD, h_e=h_arg)
+        assert_close(tau - free, expected, 1e-9, what="RNEA with h_e - RNEA")
+    tau = planar.inverse_dynamics(Q[0], QD[0], QDD[0], h_e=H)  # one state, N wrenches
+    expected = np.array([_J_planar(Q[0]).T @ h for h in H])
+    assert_close(tau - free[0], expected, 1e-9, what="one state, N wrenches")
+    TAU = rng.normal(size=(N, 2)) * 50
+    qdd_h = planar.forward_dynamics(Q, QD, TAU, h_e=H)
+    qdd_0 = planar.forward_dynamics(Q, QD, TAU)
+    for k in range(N):
+        lhs = planar.B(Q[k]) @ (qdd_h[k] - qdd_0[k])
+        assert_close(lhs, -JTh[k], 1e-9, what="B (qdd_h - qdd_0)")
+    with pytest.raises(InputError, match="first dimension N"):
+        planar.inverse_dynamics(Q, QD, QDD, h_e=H[:2])
+
+
+# -- the input named in each message ---------------------------------------------------------
+def _calls(robot: Robot):
+    q, bad = np.zeros(robot.n), np.zeros(robot.n + 1)
+    h = np.zeros(6)
+    return [
+        ("q", lambda: robot.to_pinocchio(bad)),
+        ("q", lambda: robot.J_A(bad, "rpy")),
+        ("q", lambda: robot.J_dot(bad, q)),
+        ("qd", lambda: robot.J_dot(q, bad)),
+        ("qd", lambda: robot.friction(bad)),
+        ("q", lambda: robot.n_(bad, q)),
+        ("qd", lambda: robot.n_(q, bad)),
+        ("qd", lambda: robot.ee_velocity(q, bad)),
+        ("q", lambda: robot.regressor(bad, q, q)),
+        ("qd", lambda: robot.regressor(q, bad, q)),
+        ("qdd", lambda: robot.regressor(q, q, bad)),
+        ("h_e", lambda: robot.joint_torques(q, np.zeros(5))),
+        ("h_e", lambda: robot.inverse_dynamics(q, q, q, h_e=np.zeros(5))),
+        ("qd", lambda: robot.inverse_dynamics(q, bad, q, h_e=h)),
+    ]
+
+
+@pytest.mark.parametrize("k", range(14))
+def test_messages_name_the_input(planar, k):
+    name, call = _calls(planar)[k]
+    with pytest.raises(InputError) as info:
+        call()
+    message = str(info.value)
+    assert message.startswith(f"{name} must"), message
+    if name == "q":
+        assert "[rad or m]" in message
+    if name == "h_e":
+        assert "[N, N m]" in message
+
+
+def test_shape_messages(planar):
+    with pytest.raises(InputError, match=r"q must have shape \(2,\), got \(3, 2\)"):
+        planar.to_pinocchio(np.zeros((3, 2)))
+    with pytest.raises(InputError, match="euler takes one configuration"):
+        planar.euler(np.zeros((3, 2)))
+    massless = Robot.from_dh("anthropomorphic_arm")
+    with pytest.raises(ModelError, match=r"undefined \(give the links inertial parameters\)"):
+        massless.forward_dynamics(np.zeros(3), np.zeros(3), np.zeros(3), h_e=np.zeros(6))
+
+
+def test_batched_n_and_regressor(planar, rng):
+    """n(q, qd) = RNEA(q, qd, 0) and Y pi = tau on a batch of 3."""
+    Q, QD, QDD = (rng.normal(size=(3, 2)) for _ in range(3))
+    n_batch = planar.n_(Q, QD)
+    Y = planar.regressor(Q, QD, QDD)
+    assert n_batch.shape == (3, 2)
+    assert Y.shape == (3, 2, 26)
+    for k in range(3):
+        assert_close(n_batch[k], planar.inverse_dynamics(Q[k], QD[k], np.zeros(2)), 1e-9)
+        assert_close(Y[k] @ planar.parameters(), planar.inverse_dynamics(Q[k], QD[k], QDD[k]), 1e-8)
