@@ -182,6 +182,9 @@ def load_result(
         with np.load(path, allow_pickle=False) as data:
             if not hasattr(data, "files"):
                 raise ValueError("a single array")
+            missing = [k for k in ("format_version", "meta", *_ARRAYS) if k not in data.files]
+            if missing:  # NumPy's KeyError text is a sentence, not the name
+                raise KeyError(missing[0])
             version = int(data["format_version"])
             if version != FORMAT_VERSION:
                 raise PinmodelError(f"{path}: format_version {version}, expected {FORMAT_VERSION}")
