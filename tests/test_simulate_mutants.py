@@ -6,13 +6,16 @@ The plant is a horizontal planar RR arm (gravity along -z, joint axes z: no grav
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 from helpers import assert_close
 from pinmodel.control import Encoder
+from pinmodel.errors import InputError, PinmodelError
 from pinmodel.robot import Robot
-from pinmodel.simulate import simulate
+from pinmodel.simulate import load_result, simulate
 
 _INERTIAL = (
     '<inertial><origin xyz="{x} 0 0"/><mass value="{m}"/>'
@@ -162,3 +165,74 @@ def test_equal_limits_hold_the_joint_under_clamp():
     )
     assert stopped.meta["stop_reason"] == "limits"
     assert len(stopped.t) == 1
+
+
+# -- the result file -----------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def run():
+    robot = _rr(limits2=(-3.0, 3.0))
+    return robot, simulate(
+        robot, duration=0.01, dt=1e-3, torque=lambda t, q, qd: np.array([0.1, 0.0])
+    )
+
+
+def test_result_round_trip_and_refusals(run, tmp_path):
+    robot, res = run
+    with pytest.raises(InputError, match=r"x\.txt: a simulation result is saved as \.npz"):
+        res.save(tmp_path / "x.txt")
+    path = res.save(tmp_path / "r.npz")
+    back = load_result(path, expect_robot=robot)
+    for name in ("t", "q", "qd", "qdd", "tau", "tau_cmd", "q_ref", "qd_ref", "qdd_ref"):
+        assert_close(getattr(back, name), getattr(res, name), 0.0, what=name)
+    assert back.meta["robot"] == "rr"
+    assert back.x is None
+    with pytest.raises(PinmodelError, match="no such file"):
+        load_result(tmp_path / "none.npz")
+    arrays = {k: getattr(res, k) for k in ("t", "q", "qd", "qdd", "tau", "tau_cmd", "q_ref")}
+    arrays |= {"qd_ref": res.qd_ref, "qdd_ref": res.qdd_ref}
+    meta = np.array(json.dumps(res.meta))
+    np.savez(tmp_path / "v2.npz", format_version=np.array(2), meta=meta, **arrays)
+    with pytest.raises(PinmodelError, match="format_version 2, expected 1"):
+        load_result(tmp_path / "v2.npz")
+    short = {k: v for k, v in arrays.items() if k != "tau"}
+    np.savez(tmp_path / "short.npz", format_version=np.array(1), meta=meta, **short)
+    with pytest.raises(PinmodelError, match="no array 'tau'"):
+        load_result(tmp_path / "short.npz")
+    np.savez(tmp_path / "list.npz", format_version=np.array(1), meta=np.array("[1]"), **arrays)
+    with pytest.raises(PinmodelError, match="meta is not a mapping"):
+        load_result(tmp_path / "list.npz")
+    bad = arrays | {"qd": res.qd[:-1]}
+    np.savez(tmp_path / "bad.npz", format_version=np.array(1), meta=meta, **bad)
+    with pytest.raises(PinmodelError, match=r"array 'qd' has shape \(10, 2\)"):
+        load_result(tmp_path / "bad.npz")
+    np.save(tmp_path / "one.npy", res.q)
+    with pytest.raises(PinmodelError, match=r"not an \.npz written by pinmodel"):
+        load_result(tmp_path / "one.npy")
+
+
+def test_recorded_robot_is_checked(run, tmp_path):
+    _, res = run
+    path = res.save(tmp_path / "r.npz")
+    other = Robot.from_dh("two_link_planar")  # n = 2 too, another name
+    with pytest.raises(PinmodelError, match="recorded on robot 'rr', not 'two_link_planar'"):
+        load_result(path, expect_robot=other)
+    assert load_result(path, expect_robot=other, any_robot=True).n == 2
+    three = Robot.from_dh("puma560")
+    with pytest.raises(PinmodelError, match="q has 2 columns, but puma560 has 6 joints"):
+        load_result(path, expect_robot=three, any_robot=True)
+
+    class Renamed:
+        name, n, joint_names = "rr", 2, ("a", "b")
+
+    with pytest.raises(PinmodelError, match=r"recorded with joints \['j1', 'j2'\]"):
+        load_result(path, expect_robot=Renamed())
+
+
+def test_memory_estimate_in_the_refusal():
+    """(duration/dt + 1) samples of 9 n + 1 float64, n = 2: 1001 * 19 * 8 B = 148.6 KiB, and
+    (1e7 + 1) * 152 B = 1.416 GiB; the limits 2000 B = 1.95 KiB and 1000 B."""
+    robot = _rr()
+    with pytest.raises(InputError, match=r"take 149 KiB \(more than 1\.95 KiB\)"):
+        simulate(robot, duration=1.0, dt=1e-3, max_bytes=2000, check_step=False)
+    with pytest.raises(InputError, match=r"take 1\.42 GiB \(more than 1e\+03 B\)"):
+        simulate(robot, duration=1e4, dt=1e-3, max_bytes=1000, check_step=False)
