@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 from helpers import assert_close
-from pinmodel.control import PID, VelocityEstimator
+from pinmodel.control import PID, TabulatedFeedforward, VelocityEstimator, with_payload
+from pinmodel.errors import InputError
+from pinmodel.robot import Robot
 
 Z = np.zeros(1)
 
@@ -107,3 +109,102 @@ def test_velocity_estimator_outputs_are_fresh(cutoff_hz):
         q_m += 100.0  # ... and on its measurement buffer
         samples[k] = given  # (keep the true sample for the expected value)
     assert_close(outputs[2] - 100.0, qd_expected, 1e-12, what="last estimate")
+
+
+# -- tabulated feed-forward: linear interpolation, held outside --------------------------------
+def test_tabulated_feedforward_interpolates_and_holds():
+    ff = TabulatedFeedforward([0.0, 1.0, 3.0], [[0.0, 10.0], [2.0, 20.0], [6.0, 0.0]])
+    assert ff.n == 2
+    cases = {
+        -1.0: [0.0, 10.0],  # held at the first sample
+        0.0: [0.0, 10.0],
+        0.25: [0.5, 12.5],  # 0.25 of the way to (2, 20)
+        1.0: [2.0, 20.0],
+        2.5: [5.0, 5.0],  # 0.75 of the way from (2, 20) to (6, 0)
+        3.0: [6.0, 0.0],
+        9.0: [6.0, 0.0],  # held at the last
+    }
+    for t, expected in cases.items():
+        out = ff(t, Z, Z, Z, Z, Z)
+        assert_close(out, expected, 1e-12, what=f"tau_ff({t})")
+        out += 100.0  # a caller writing into the result does not change the table
+    assert_close(ff(0.0, Z, Z, Z, Z, Z), [0.0, 10.0], 0.0, what="table unchanged (first)")
+    assert_close(ff(5.0, Z, Z, Z, Z, Z), [6.0, 0.0], 0.0, what="table unchanged (last)")
+    assert repr(ff) == "TabulatedFeedforward(3 samples, n=2)"
+
+
+@pytest.mark.parametrize(
+    ("t", "tau", "match"),
+    [
+        ([0.0], [[1.0]], r"t must be 2 or more finite times \[s\]; got shape \(1,\)"),
+        ([[0.0, 1.0]], [[1.0], [2.0]], r"got shape \(1, 2\)"),
+        ([0.0, np.nan], [[1.0], [2.0]], "finite times"),
+        ([0.0, 0.0], [[1.0], [2.0]], "t must be increasing"),
+        ([0.0, 1.0], [1.0, 2.0], r"tau must be finite, shape \(2, n\) to match t; got \(2,\)"),
+        ([0.0, 1.0], [[1.0]], r"got \(1, 1\)"),
+        ([0.0, 1.0], [[1.0], [np.inf]], "tau must be finite"),
+    ],
+)
+def test_tabulated_feedforward_refusals(t, tau, match):
+    with pytest.raises(InputError, match=match):
+        TabulatedFeedforward(t, tau)
+
+
+# -- a payload: B grows by m J_P^T J_P of the point (book eq. 7.32 for a point mass) ----------
+def _rr_horizontal() -> Robot:
+    inertial = (
+        '<inertial><origin xyz="{x} 0 0"/><mass value="{m}"/>'
+        '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>'
+    )
+    text = f"""<robot name="rr">
+  <link name="base"/>
+  <link name="l1">{inertial.format(x=0.3, m=2.0)}</link>
+  <link name="l2">{inertial.format(x=0.2, m=1.0)}</link>
+  <link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.6 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+  <joint name="j3" type="fixed"><parent link="l2"/><child link="tool"/>
+    <origin xyz="0.4 0 0"/></joint>
+</robot>"""
+    return Robot.from_urdf_string(text, ee="tool")
+
+
+@pytest.mark.parametrize(
+    ("com", "frame", "lever"), [(None, None, 0.4), ([0.1, 0.0, 0.0], None, 0.5), (None, "l2", 0.0)]
+)
+def test_payload_adds_the_point_mass_inertia(com, frame, lever):
+    robot = _rr_horizontal()
+    m = 1.5
+    heavy = with_payload(robot, m, com, frame=frame)
+    assert heavy.ee == "tool"
+    for q in (np.array([0.3, 0.5]), np.array([-1.0, 2.0])):
+        s1, c1 = math.sin(q[0]), math.cos(q[0])
+        s12, c12 = math.sin(q.sum()), math.cos(q.sum())
+        # the point at 0.6 (c1, s1) + lever (c12, s12): its position Jacobian
+        J_P = np.array(
+            [[-0.6 * s1 - lever * s12, -lever * s12], [0.6 * c1 + lever * c12, lever * c12]]
+        )
+        assert_close(heavy.B(q) - robot.B(q), m * J_P.T @ J_P, 1e-12, what="B_payload - B")
+    assert_close(robot.B(np.zeros(2)), _rr_horizontal().B(np.zeros(2)), 0.0, what="not modified")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"mass": "heavy"}, "mass must be a number of kilograms; got 'heavy'"),
+        ({"mass": -1.0}, r"mass must be finite and >= 0 \[kg\]; got -1.0"),
+        ({"mass": math.nan}, "mass must be finite"),
+        ({"mass": 1.0, "com": "x"}, r"com must be 3 (finite )?numbers \[m\]"),
+        ({"mass": 1.0, "com": [1.0, 2.0]}, r"com must be 3 finite numbers \[m\]; got \[1.0, 2.0\]"),
+        ({"mass": 1.0, "com": [1.0, 2.0, math.inf]}, "com must be 3 finite numbers"),
+        ({"mass": 1.0, "frame": "base"}, "frame 'base' is fixed to the base: no payload"),
+    ],
+)
+def test_payload_refusals(kwargs, match):
+    with pytest.raises(InputError, match=match):
+        with_payload(_rr_horizontal(), **kwargs)
+    with pytest.raises(InputError, match="robot must be a pinmodel Robot or Delta; got int"):
+        with_payload(3, 1.0)
