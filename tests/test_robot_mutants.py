@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from helpers import assert_close
-from pinmodel.errors import InputError, ModelError
+from pinmodel.errors import InputError, ModelError, NotFoundError
 from pinmodel.robot import Robot
 
 A1 = A2 = 1.0  # two_link_planar.toml
@@ -280,3 +280,103 @@ def test_batched_n_and_regressor(planar, rng):
     for k in range(3):
         assert_close(n_batch[k], planar.inverse_dynamics(Q[k], QD[k], np.zeros(2)), 1e-9)
         assert_close(Y[k] @ planar.parameters(), planar.inverse_dynamics(Q[k], QD[k], QDD[k]), 1e-8)
+
+
+def test_exact_messages(planar):
+    with pytest.raises(InputError) as info:
+        planar.joint_torques(np.zeros(2), np.zeros(5))
+    assert (
+        str(info.value) == "h_e must have shape (6,) or (N, 6) with N >= 1 [N, N m]; got shape (5,)"
+    )
+    with pytest.raises(InputError) as info:
+        planar.inverse_dynamics(
+            np.zeros((3, 2)), np.zeros((3, 2)), np.zeros((3, 2)), np.ones((2, 6))
+        )
+    assert str(info.value) == "batched inputs must share their first dimension N"
+    with pytest.raises(InputError) as info:
+        planar.J_A(np.zeros(2), "xyz")
+    assert str(info.value) == "rep must be one of zyz, rpy; got 'xyz'"
+    with pytest.raises(Exception, match=r"^<urdf text>: joint #1: missing name attribute"):
+        Robot.from_urdf_string('<robot name="x"><link name="a"/><joint/></robot>')
+
+
+# -- a frame argument reaches the computation --------------------------------------------------
+def test_frame_argument_of_statics_and_euler():
+    robot = Robot.from_urdf_string(_planar_urdf("revolute"), ee="tool")
+    q = np.array([0.3, 0.5])
+    h = np.array([2.0, -1.0, 0.0, 0.0, 0.0, 0.5])
+    # at the elbow (frame l2, at 0.6 (c1, s1)) a force loads joint 1 only, mu_z loads both
+    expected = [0.6 * (-math.sin(0.3) * 2.0 - math.cos(0.3) * 1.0) + 0.5, 0.5]
+    assert_close(robot.joint_torques(q, h, frame="l2"), expected, 1e-12, what="tau, frame l2")
+    assert_close(robot.euler(q, "rpy", frame="l1"), [0.3, 0.0, 0.0], 1e-12, what="rpy of l1")
+
+
+def test_fk_all_closed_form():
+    robot = Robot.from_urdf_string(_planar_urdf("revolute"), ee="tool")
+    q = np.array([0.3, 0.5])
+    frames = robot.fk_all(q)
+    assert {"base", "l1", "l2", "tool", "j1", "j2", "j3"} <= set(frames)
+    assert_close(frames["l2"][:3, 3], [0.6 * math.cos(0.3), 0.6 * math.sin(0.3), 0.0], 1e-12)
+    assert_close(frames["tool"][:3, 3], _tool_position(0.3, 0.5), 1e-12, what="tool")
+    assert_close(frames["base"], np.eye(4), 0.0, what="base")
+    with pytest.raises(InputError, match=r"fk_all takes one configuration, shape \(2,\)"):
+        robot.fk_all(np.zeros((3, 2)))
+
+
+# -- wrench from torques: the minimum-norm solution h = J (J^T J)^-1 tau -----------------------
+def test_wrench_from_torques_minimum_norm(planar, rng):
+    Q = rng.uniform(0.3, 2.8, size=(3, 2))  # away from q2 = 0 (singular)
+    TAU = rng.normal(size=(3, 2))
+    expected = []
+    for q, tau in zip(Q, TAU, strict=True):
+        J = _J_planar(q)
+        expected.append(J @ np.linalg.solve(J.T @ J, tau))
+    assert_close(planar.wrench_from_torques(Q[0], TAU[0]), expected[0], 1e-9, what="one")
+    assert_close(planar.wrench_from_torques(Q, TAU), expected, 1e-9, what="batch")
+    one_q = [_J_planar(Q[0]) @ np.linalg.solve(_J_planar(Q[0]).T @ _J_planar(Q[0]), t) for t in TAU]
+    assert_close(planar.wrench_from_torques(Q[0], TAU), one_q, 1e-9, what="(n,) q, (N, n) tau")
+    with pytest.raises(InputError, match=r"^tau must"):
+        planar.wrench_from_torques(Q[0], np.zeros(3))
+
+
+# -- locking: messages, a revolute joint, friction kept, a link named like a joint ------------
+def _rr_dynamics_urdf(joint2_name: str = "j2") -> str:
+    text = _planar_urdf("revolute", (-2.0, 2.0)).replace('name="j2"', f'name="{joint2_name}"')
+    return text.replace(
+        '<axis xyz="0 0 1"/>\n    <limit lower="-2.0"',
+        '<axis xyz="0 0 1"/><dynamics damping="0.7" friction="0.2"/>\n    <limit lower="-2.0"',
+    ).replace(
+        '<axis xyz="0 0 1"/><limit lower="-3"',
+        '<axis xyz="0 0 1"/><dynamics damping="0.3" friction="0.1"/><limit lower="-3"',
+    )
+
+
+def test_lock_messages():
+    text = _planar_urdf("revolute")
+    with pytest.raises(NotFoundError) as info:
+        Robot.from_urdf_string(text, locked={"j9": 0.0})
+    assert str(info.value) == "<urdf text>: cannot lock ['j9']: no such joint; joints: j1, j2"
+    with pytest.raises(InputError) as info:
+        Robot.from_urdf_string(text, locked={"j1": math.inf})
+    assert str(info.value) == "locked value of 'j1' must be finite, got inf"
+
+
+@pytest.mark.parametrize("joint2_name", ["j2", "l2"])  # "l2": a joint named like a link
+def test_lock_revolute_keeps_friction_and_frames(joint2_name):
+    full = Robot.from_urdf_string(_rr_dynamics_urdf(joint2_name), ee="tool")
+    assert_close(full.F_v, [0.3, 0.7], 0.0, what="F_v of the URDF")
+    assert_close(full.F_s, [0.1, 0.2], 0.0, what="F_s of the URDF")
+    first = Robot.from_urdf_string(_rr_dynamics_urdf(joint2_name), ee="tool", locked={"j1": 0.4})
+    assert_close(first.F_v, [0.7], 0.0, what="F_v of the remaining joint 2")
+    assert_close(first.F_s, [0.2], 0.0, what="F_s of the remaining joint 2")
+    assert_close(first.fk([0.5], "tool")[:3, 3], _tool_position(0.4, 0.5), 1e-12, what="tool")
+    elbow = [0.6 * math.cos(0.4), 0.6 * math.sin(0.4), 0.0]
+    assert_close(first.fk([0.5], "l2")[:3, 3], elbow, 1e-12, what="link l2 (the elbow)")
+    assert "l2" in first.frame_names
+    assert not any("\x00" in name for name in first.frame_names)
+    second = Robot.from_urdf_string(
+        _rr_dynamics_urdf(joint2_name), ee="tool", locked={joint2_name: -0.6}
+    )
+    assert_close(second.F_v, [0.3], 0.0, what="F_v of the remaining joint 1")
+    assert_close(second.F_s, [0.1], 0.0, what="F_s of the remaining joint 1")
+    assert_close(second.fk([1.1], "tool")[:3, 3], _tool_position(1.1, -0.6), 1e-12, what="tool")
