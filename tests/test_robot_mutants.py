@@ -380,3 +380,72 @@ def test_lock_revolute_keeps_friction_and_frames(joint2_name):
     assert_close(second.F_v, [0.3], 0.0, what="F_v of the remaining joint 1")
     assert_close(second.F_s, [0.1], 0.0, what="F_s of the remaining joint 1")
     assert_close(second.fk([1.1], "tool")[:3, 3], _tool_position(1.1, -0.6), 1e-12, what="tool")
+
+
+# -- the two-link arm's dynamics in closed form (book sec. 7.3.2, eqs. 7.82-7.83) ----------------
+# URDF RR arm of _rr_dynamics_urdf in a vertical plane (g_0 = (0, -9.81, 0)): a1 = 0.6 m,
+# l1 = 0.3 m, l2 = 0.2 m (joint to COM), m1 = 2 kg, m2 = 1 kg, I1 = I2 = 0.01 kg m^2 about the
+# COM (axis z); F_v = (0.3, 0.7) N m s/rad, F_s = (0.1, 0.2) N m.
+M1, M2, L1, L2, A1_, I_ZZ, G0 = 2.0, 1.0, 0.3, 0.2, 0.6, 0.01, 9.81
+
+
+def _closed_form(q, qd):
+    c2, s2 = math.cos(q[1]), math.sin(q[1])
+    c1, c12 = math.cos(q[0]), math.cos(q[0] + q[1])
+    b11 = I_ZZ + M1 * L1**2 + I_ZZ + M2 * (A1_**2 + L2**2 + 2 * A1_ * L2 * c2)
+    b12 = I_ZZ + M2 * (L2**2 + A1_ * L2 * c2)
+    b22 = I_ZZ + M2 * L2**2
+    B = np.array([[b11, b12], [b12, b22]])
+    h = -M2 * A1_ * L2 * s2
+    C = np.array([[h * qd[1], h * (qd[0] + qd[1])], [-h * qd[0], 0.0]])
+    g = G0 * np.array([(M1 * L1 + M2 * A1_) * c1 + M2 * L2 * c12, M2 * L2 * c12])
+    s1, s12 = math.sin(q[0]), math.sin(q[0] + q[1])
+    U = G0 * (M1 * L1 * s1 + M2 * (A1_ * s1 + L2 * s12))
+    friction = np.array([0.3, 0.7]) * qd + np.array([0.1, 0.2]) * np.sign(qd)
+    return B, C, g, U, friction
+
+
+@pytest.fixture(scope="module")
+def vertical() -> Robot:
+    return Robot.from_urdf_string(_rr_dynamics_urdf(), ee="tool", gravity=[0.0, -G0, 0.0])
+
+
+def test_dynamics_closed_form(vertical, rng):
+    assert_close(vertical.gravity, [0.0, -G0, 0.0], 0.0, what="gravity argument")
+    Q = rng.uniform(-3, 3, size=(3, 2))
+    QD = rng.normal(size=(3, 2))
+    QDD = rng.normal(size=(3, 2))
+    parts = [_closed_form(q, qd) for q, qd in zip(Q, QD, strict=True)]
+    for k, (B, C, g, U, friction) in enumerate(parts):
+        q, qd, qdd = Q[k], QD[k], QDD[k]
+        assert_close(vertical.B(q), B, 1e-12, what="B")
+        assert_close(vertical.C(q, qd), C, 1e-12, what="C")
+        assert_close(vertical.g(q), g, 1e-12, what="g")
+        assert_close(vertical.friction(qd), friction, 1e-15, what="friction")
+        assert_close(vertical.n_(q, qd), C @ qd + friction + g, 1e-12, what="n")
+        tau = B @ qdd + C @ qd + friction + g
+        assert_close(vertical.inverse_dynamics(q, qd, qdd), tau, 1e-12, what="RNEA")
+        assert_close(vertical.inverse_dynamics(list(q), list(qd), list(qdd)), tau, 1e-12)
+        assert_close(vertical.forward_dynamics(q, qd, tau), qdd, 1e-10, what="ABA")
+        assert_close(vertical.forward_dynamics(list(q), list(qd), list(tau)), qdd, 1e-10)
+        assert math.isclose(vertical.kinetic_energy(q, qd), 0.5 * qd @ B @ qd, abs_tol=1e-12)
+        assert math.isclose(vertical.potential_energy(q), U, abs_tol=1e-12)
+    # the same quantities on the batch
+    assert_close(vertical.B(Q), [p[0] for p in parts], 1e-12, what="B batch")
+    assert_close(vertical.C(Q, QD), [p[1] for p in parts], 1e-12, what="C batch")
+    assert_close(vertical.g(Q), [p[2] for p in parts], 1e-12, what="g batch")
+    assert_close(vertical.potential_energy(Q), [p[3] for p in parts], 1e-12, what="U batch")
+    T = [0.5 * qd @ p[0] @ qd for qd, p in zip(QD, parts, strict=True)]
+    assert_close(vertical.kinetic_energy(Q, QD), T, 1e-12, what="T batch")
+    TAU = [p[0] @ a + p[1] @ v + p[4] + p[2] for a, v, p in zip(QDD, QD, parts, strict=True)]
+    assert_close(vertical.inverse_dynamics(Q, QD, QDD), TAU, 1e-12, what="RNEA batch")
+    assert_close(vertical.forward_dynamics(Q, QD, np.array(TAU)), QDD, 1e-10, what="ABA batch")
+
+
+def test_friction_is_dissipative_and_signed(vertical):
+    """The report's check: F_v qd + F_s sgn(qd) by hand, and qd . friction(qd) >= 0."""
+    qd = np.array([0.4, -0.9])
+    assert_close(vertical.friction(qd), [0.3 * 0.4 + 0.1, -0.7 * 0.9 - 0.2], 1e-15)
+    for v in ([1.0, 1.0], [-1.0, 2.0], [-0.1, -3.0]):
+        assert np.dot(v, vertical.friction(v)) > 0.0
+    assert_close(vertical.friction([0.0, 0.0]), [0.0, 0.0], 0.0, what="no motion, no friction")
