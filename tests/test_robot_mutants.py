@@ -263,10 +263,13 @@ def test_messages_name_the_input(planar, k):
 def test_shape_messages(planar):
     with pytest.raises(InputError, match=r"q must have shape \(2,\), got \(3, 2\)"):
         planar.to_pinocchio(np.zeros((3, 2)))
-    with pytest.raises(InputError, match="euler takes one configuration"):
+    with pytest.raises(InputError, match=r"^euler takes one configuration$"):
         planar.euler(np.zeros((3, 2)))
     massless = Robot.from_dh("anthropomorphic_arm")
-    with pytest.raises(ModelError, match=r"undefined \(give the links inertial parameters\)"):
+    with pytest.raises(
+        ModelError,
+        match=r"^anthropomorphic_arm: .* undefined \(give the links inertial parameters\)$",
+    ):
         massless.forward_dynamics(np.zeros(3), np.zeros(3), np.zeros(3), h_e=np.zeros(6))
 
 
