@@ -452,3 +452,63 @@ def test_friction_is_dissipative_and_signed(vertical):
     for v in ([1.0, 1.0], [-1.0, 2.0], [-0.1, -3.0]):
         assert np.dot(v, vertical.friction(v)) > 0.0
     assert_close(vertical.friction([0.0, 0.0]), [0.0, 0.0], 0.0, what="no motion, no friction")
+
+
+# -- constructors pass every option on ---------------------------------------------------------
+def test_from_urdf_passes_ee_gravity_and_locked(tmp_path):
+    path = tmp_path / "rr.urdf"
+    path.write_text(_planar_urdf("revolute"))
+    robot = Robot.from_urdf(path, ee="l2", gravity=[0.0, -1.0, 0.0], locked={"j1": 0.3})
+    assert robot.ee == "l2"
+    assert_close(robot.gravity, [0.0, -1.0, 0.0], 0.0, what="gravity")
+    assert robot.joint_names == ("j2",)
+    text = Robot.from_urdf_string(_planar_urdf("revolute"), ee="l2", locked={"j2": 0.0})
+    assert text.ee == "l2"
+    assert text.joint_names == ("j1",)
+    with pytest.raises(Exception, match=r"^mine\.urdf: joint #1: missing name attribute"):
+        Robot.from_urdf_string('<robot name="x"><link name="a"/><joint/></robot>', name="mine.urdf")
+
+
+def test_from_example_passes_ee_gravity_and_locked():
+    default = Robot.from_example("panda")
+    assert default.ee == "panda_hand"  # the library's end effector (pinmodel.library)
+    assert default.n == 9
+    fingers = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+    robot = Robot.from_example("panda", ee="panda_hand_tcp", gravity=[0, 0, -1], locked=fingers)
+    assert robot.ee == "panda_hand_tcp"
+    assert robot.n == 7
+    assert_close(robot.gravity, [0.0, 0.0, -1.0], 0.0, what="gravity")
+
+
+# -- energies and statics: messages, types, frames -----------------------------------------------
+def test_energy_and_fk_all_messages(vertical):
+    q, bad = np.zeros(2), np.zeros(3)
+    for name, call in (
+        ("q", lambda: vertical.fk_all(bad)),
+        ("qd", lambda: vertical.kinetic_energy(q, bad)),
+        ("q", lambda: vertical.potential_energy(bad)),
+        ("qd", lambda: vertical.forward_dynamics(q, bad, q, h_e=np.zeros(6))),
+    ):
+        with pytest.raises(InputError) as info:
+            call()
+        assert str(info.value).startswith(f"{name} must"), str(info.value)
+        if name == "q":
+            assert "[rad or m]" in str(info.value)
+    with pytest.raises(InputError) as info:
+        vertical.inverse_dynamics(q, q, q, h_e=np.zeros(5))
+    assert (
+        str(info.value) == "h_e must have shape (6,) or (N, 6) with N >= 1 [N, N m]; got shape (5,)"
+    )
+    assert type(vertical.kinetic_energy(q, np.ones(2))) is float
+    assert type(vertical.potential_energy(q)) is float
+
+
+def test_wrench_from_torques_of_a_frame():
+    robot = Robot.from_urdf_string(_planar_urdf("revolute"), ee="tool")
+    q, tau = np.array([0.3, 0.5]), np.array([1.0, 0.4])
+    J = np.zeros((6, 2))  # frame l2 (the elbow): p = 0.6 (c1, s1), omega_z = qd1 + qd2
+    J[:2, 0] = 0.6 * np.array([-math.sin(0.3), math.cos(0.3)])
+    J[5] = 1.0
+    h = robot.wrench_from_torques(q, tau, frame="l2")
+    assert_close(J.T @ h, tau, 1e-12, what="J^T h = tau")
+    assert_close(h, np.linalg.pinv(J.T) @ tau, 1e-12, what="minimum norm")
