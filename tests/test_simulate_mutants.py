@@ -236,3 +236,80 @@ def test_memory_estimate_in_the_refusal():
         simulate(robot, duration=1.0, dt=1e-3, max_bytes=2000, check_step=False)
     with pytest.raises(InputError, match=r"take 1\.42 GiB \(more than 1e\+03 B\)"):
         simulate(robot, duration=1e4, dt=1e-3, max_bytes=1000, check_step=False)
+
+
+def test_byte_units():
+    """Binary units, three significant digits; PiB is the last unit."""
+    from pinmodel.simulate import _bytes
+
+    cases = {
+        1023.0: "1.02e+03 B",
+        1024.0: "1 KiB",
+        1024.0**2 * 3.5: "3.5 MiB",
+        1024.0**3: "1 GiB",
+        1024.0**4 * 7.28: "7.28 TiB",
+        1024.0**5 * 2: "2 PiB",
+        1024.0**6 * 3: "3.07e+03 PiB",
+    }
+    for size, text in cases.items():
+        assert _bytes(size) == text, (size, _bytes(size))
+
+
+def test_recorded_robot_messages_give_the_hint(run, tmp_path):
+    _, res = run
+    path = res.save(tmp_path / "r.npz")
+    hint = " (use --any-robot / any_robot=True to play it anyway)"
+    with pytest.raises(PinmodelError) as info:
+        load_result(path, expect_robot=Robot.from_dh("two_link_planar"))
+    assert str(info.value).endswith("not 'two_link_planar'" + hint)
+
+    class Unnamed:  # no joint_names: only the robot's name is checked
+        name, n = "rr", 2
+
+    assert load_result(path, expect_robot=Unnamed()).n == 2
+
+
+def test_plot_shows_each_joint(tmp_path):
+    """One row per joint: the applied (and commanded) torque, and the error q_ref - q."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from pinmodel.control import Actuator
+
+    robot = _rr(limits2=(-3.0, 3.0))
+    res = simulate(
+        robot,
+        duration=0.02,
+        dt=1e-3,
+        torque=lambda t, q, qd: np.array([0.5, -0.2]),
+        actuator=Actuator(tau_max=0.3),
+        check_step=False,
+    )
+    fig = res.plot(tmp_path / "run.png", title="my run")
+    assert (tmp_path / "run.png").stat().st_size > 1000
+    axes = np.array(fig.axes).reshape(2, 2)
+    assert fig._suptitle.get_text() == "my run"
+    assert axes[0, 0].get_title() == "joint torques"
+    assert axes[0, 1].get_title() == "tracking errors q_ref - q"
+    assert axes[1, 0].get_xlabel() == "t [s]"
+    assert axes[1, 1].get_xlabel() == "t [s]"
+    for j in range(2):
+        assert axes[j, 0].get_ylabel() == f"tau{j + 1} [N m]"
+        assert axes[j, 1].get_ylabel() == f"e{j + 1} [rad]"
+        applied, *commanded = axes[j, 0].get_lines()
+        assert_close(applied.get_xdata(), res.t, 0.0, what="t")
+        assert_close(applied.get_ydata(), np.clip(res.tau_cmd[:, j], -0.3, 0.3), 0.0)
+        if j == 0:  # saturated: the command is drawn too
+            assert_close(commanded[0].get_ydata(), [0.5] * len(res.t), 0.0, what="commanded")
+        else:
+            assert commanded == []
+        (error,) = axes[j, 1].get_lines()
+        assert_close(error.get_ydata(), res.q_ref[:, j] - res.q[:, j], 0.0, what="error")
+    labels = [t.get_text() for t in axes[0, 0].get_legend().get_texts()]
+    assert labels == ["applied", "commanded"]
+    plain = simulate(robot, duration=0.01, dt=1e-3, check_step=False).plot()
+    assert plain._suptitle.get_text() == "rr"
+    assert np.array(plain.axes).reshape(2, 2)[0, 0].get_legend() is None
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
