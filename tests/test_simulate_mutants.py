@@ -313,3 +313,40 @@ def test_plot_shows_each_joint(tmp_path):
     import matplotlib.pyplot as plt
 
     plt.close("all")
+
+
+def test_load_result_checks_q_and_converts_to_float(run, tmp_path):
+    robot, res = run
+    arrays = {k: getattr(res, k) for k in ("t", "q", "qd", "qdd", "tau", "tau_cmd", "q_ref")}
+    arrays |= {"qd_ref": res.qd_ref, "qdd_ref": res.qdd_ref}
+    meta = np.array(json.dumps(res.meta))
+    np.savez(
+        tmp_path / "badq.npz", format_version=np.array(1), meta=meta, **arrays | {"q": res.q[0]}
+    )
+    with pytest.raises(PinmodelError, match=r"array 'q' has shape \(2,\)"):
+        load_result(tmp_path / "badq.npz")
+    ints = arrays | {"q": np.zeros((len(res.t), 2), dtype=np.int32)}
+    np.savez(tmp_path / "ints.npz", format_version=np.array(1), meta=meta, **ints)
+    back = load_result(tmp_path / "ints.npz")
+    assert back.q.dtype == np.float64
+    path = res.save(tmp_path / "r.npz")
+    with pytest.raises(PinmodelError) as info:
+        load_result(path, expect_robot=Robot.from_dh("two_link_planar"))
+    assert str(info.value).startswith(f"{path}: recorded on robot 'rr'")
+    with pytest.raises(InputError, match="any_robot"):
+        load_result(path, expect_robot=robot, any_robot="yes")
+
+
+def test_interactive_backend_detection(monkeypatch):
+    import sys
+
+    from pinmodel.simulate import _interactive
+
+    monkeypatch.delenv("MPLBACKEND", raising=False)
+    monkeypatch.delitem(sys.modules, "ipykernel", raising=False)
+    assert _interactive() is False
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    assert _interactive() is True
+    monkeypatch.delenv("MPLBACKEND")
+    monkeypatch.setitem(sys.modules, "ipykernel", object())
+    assert _interactive() is True
