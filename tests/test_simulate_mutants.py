@@ -350,3 +350,33 @@ def test_interactive_backend_detection(monkeypatch):
     monkeypatch.delenv("MPLBACKEND")
     monkeypatch.setitem(sys.modules, "ipykernel", object())
     assert _interactive() is True
+
+
+def test_closed_chain_arrays_and_meta_round_trip(run, tmp_path):
+    """x, xd (a closed chain's tree coordinates) are saved and checked; meta values that JSON
+    does not know are written as text."""
+    from pathlib import Path
+
+    from pinmodel.simulate import SimulationResult
+
+    _, res = run
+    N = len(res.t)
+    arrays = {k: getattr(res, k) for k in ("t", "q", "qd", "qdd", "tau", "tau_cmd", "q_ref")}
+    arrays |= {"qd_ref": res.qd_ref, "qdd_ref": res.qdd_ref}
+    x, xd = np.arange(N * 4.0).reshape(N, 4), -np.arange(N * 4.0).reshape(N, 4)
+    meta = dict(res.meta, where=Path("some/dir"))
+    closed = SimulationResult(**arrays, meta=meta, x=x, xd=xd)
+    back = load_result(closed.save(tmp_path / "c.npz"))
+    assert_close(back.x, x, 0.0, what="x")
+    assert_close(back.xd, xd, 0.0, what="xd")
+    assert back.meta["where"] == "some/dir"
+    half = SimulationResult(**arrays, meta=res.meta, x=x, xd=None)
+    assert load_result(half.save(tmp_path / "h.npz")).x is None  # both or neither
+    with np.load(tmp_path / "c.npz") as data:
+        kept = {k: data[k] for k in data.files}
+    for name in ("x", "xd"):
+        np.savez(tmp_path / "bad.npz", **kept | {name: x[0]})
+        with pytest.raises(PinmodelError, match=rf"array '{name}' has shape \(4,\)"):
+            load_result(tmp_path / "bad.npz")
+    with pytest.raises(InputError, match=r"^any_robot must be True or False; got 'yes'$"):
+        load_result(tmp_path / "c.npz", expect_robot=_rr(), any_robot="yes")
