@@ -23,7 +23,9 @@ _INERTIAL = (
 )
 
 
-def _rr(joint1: str = "revolute", limits2: tuple[float, float] = (-0.2, 0.2)) -> Robot:
+def _rr(
+    joint1: str = "revolute", limits2: tuple[float, float] = (-0.2, 0.2), damping2: float = 0.0
+) -> Robot:
     lim1 = '<limit lower="-3" upper="3" effort="10" velocity="5"/>' if joint1 == "revolute" else ""
     text = f"""<robot name="rr">
   <link name="base"/>
@@ -33,7 +35,7 @@ def _rr(joint1: str = "revolute", limits2: tuple[float, float] = (-0.2, 0.2)) ->
   <joint name="j1" type="{joint1}"><parent link="base"/><child link="l1"/>
     <axis xyz="0 0 1"/>{lim1}</joint>
   <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
-    <origin xyz="0.6 0 0"/><axis xyz="0 0 1"/>
+    <origin xyz="0.6 0 0"/><axis xyz="0 0 1"/><dynamics damping="{damping2}"/>
     <limit lower="{limits2[0]}" upper="{limits2[1]}" effort="10" velocity="5"/></joint>
   <joint name="j3" type="fixed"><parent link="l2"/><child link="tool"/>
     <origin xyz="0.4 0 0"/></joint>
@@ -298,17 +300,29 @@ def test_plot_shows_each_joint(tmp_path):
         assert axes[j, 1].get_ylabel() == f"e{j + 1} [rad]"
         applied, *commanded = axes[j, 0].get_lines()
         assert_close(applied.get_xdata(), res.t, 0.0, what="t")
+        assert axes[j, 0].get_shared_x_axes().joined(axes[j, 0], axes[0, 1])
         assert_close(applied.get_ydata(), np.clip(res.tau_cmd[:, j], -0.3, 0.3), 0.0)
         if j == 0:  # saturated: the command is drawn too
             assert_close(commanded[0].get_ydata(), [0.5] * len(res.t), 0.0, what="commanded")
+            assert_close(commanded[0].get_xdata(), res.t, 0.0, what="t of the command")
         else:
             assert commanded == []
         (error,) = axes[j, 1].get_lines()
         assert_close(error.get_ydata(), res.q_ref[:, j] - res.q[:, j], 0.0, what="error")
+        assert_close(error.get_xdata(), res.t, 0.0, what="t of the error")
     labels = [t.get_text() for t in axes[0, 0].get_legend().get_texts()]
     assert labels == ["applied", "commanded"]
+    plain = simulate(robot, duration=0.01, dt=1e-3, check_step=False)
+    assert plain.plot()._suptitle.get_text() == "rr"
+    plain.meta["title"] = "from meta"
+    assert plain.plot()._suptitle.get_text() == "from meta"
+    del plain.meta["title"], plain.meta["robot"]
+    assert plain.plot()._suptitle.get_text() == "simulation"
+    one = Robot.from_urdf_string(robot.urdf, ee="tool", locked={"j1": 0.0})
+    fig_one = simulate(one, duration=0.01, dt=1e-3, check_step=False).plot()
+    assert len(fig_one.axes) == 2
+    assert fig_one.axes[0].get_xlabel() == "t [s]"
     plain = simulate(robot, duration=0.01, dt=1e-3, check_step=False).plot()
-    assert plain._suptitle.get_text() == "rr"
     assert np.array(plain.axes).reshape(2, 2)[0, 0].get_legend() is None
     import matplotlib.pyplot as plt
 
@@ -380,3 +394,26 @@ def test_closed_chain_arrays_and_meta_round_trip(run, tmp_path):
             load_result(tmp_path / "bad.npz")
     with pytest.raises(InputError, match=r"^any_robot must be True or False; got 'yes'$"):
         load_result(tmp_path / "c.npz", expect_robot=_rr(), any_robot="yes")
+
+
+def test_adaptive_integrator_meets_its_tolerance():
+    """One joint (j1 locked), inertia I = I_zz + m2 l2^2 = 0.05 kg m^2, viscous c = 0.5 N m s:
+    I qdd + c qd = tau from rest gives q(t) = (tau/c) t - (tau I/c^2) (1 - exp(-c t / I))."""
+    text_robot = _rr(limits2=(-30.0, 30.0), damping2=0.5)
+    robot = Robot.from_urdf_string(text_robot.urdf, ee="tool", locked={"j1": 0.0})
+    tau, inertia, c = 0.2, 0.05, 0.5
+    res = simulate(
+        robot,
+        duration=0.5,
+        dt=0.05,
+        torque=lambda t, q, qd: np.array([tau]),
+        integrator="adaptive",
+        rtol=1e-10,
+        atol=1e-12,
+        check_step=False,
+    )
+    t = res.t
+    q = tau / c * t - tau * inertia / c**2 * (1.0 - np.exp(-c * t / inertia))
+    qd = tau / c * (1.0 - np.exp(-c * t / inertia))
+    assert_close(res.q[:, 0], q, 1e-9, what="q, adaptive")
+    assert_close(res.qd[:, 0], qd, 1e-9, what="qd, adaptive")
