@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from helpers import assert_close
-from pinmodel.control import PID, TabulatedFeedforward, VelocityEstimator, with_payload
+from pinmodel.control import PID, Encoder, TabulatedFeedforward, VelocityEstimator, with_payload
 from pinmodel.errors import InputError
 from pinmodel.robot import Robot
 
@@ -208,3 +208,27 @@ def test_payload_refusals(kwargs, match):
         with_payload(_rr_horizontal(), **kwargs)
     with pytest.raises(InputError, match="robot must be a pinmodel Robot or Delta; got int"):
         with_payload(3, 1.0)
+
+
+# -- encoder noise: q_m = round((q + w) / dq) dq with w ~ N(0, std^2) from the seed ----------------
+def test_encoder_noise_is_added_before_the_count():
+    q = np.array([0.1, -0.25, 1.3])
+    std, cpr, seed = 0.01, 4096, 7
+    dq = 2 * math.pi / cpr
+    w = np.random.default_rng(seed).normal(0.0, std, 3)
+    counts = Encoder(cpr, noise_std=std, seed=seed).counts(q)
+    assert counts.dtype == np.int64
+    assert_close(counts, np.rint((q + w) / dq), 0.0, what="counts")
+    measured = Encoder(cpr, noise_std=std, seed=seed).measure(q)
+    assert_close(measured, np.rint((q + w) / dq) * dq, 1e-15, what="q_m")
+    assert Encoder(1).resolution == 2 * math.pi  # one count per revolution is an encoder too
+
+
+def test_payload_keeps_ee_gravity_and_names_itself():
+    base = _rr_horizontal()
+    robot = Robot(base.model, ee="l2", gravity=[0.0, -9.81, 0.0], source="my arm")
+    heavy = with_payload(robot, 2.0, frame="tool")
+    assert heavy.ee == "l2"
+    assert_close(heavy.gravity, [0.0, -9.81, 0.0], 0.0, what="gravity kept")
+    assert heavy.source == "my arm with a 2 kg payload at tool"
+    assert with_payload(robot, 2.0).source == "my arm with a 2 kg payload at l2"
