@@ -243,3 +243,246 @@ def test_allowed_host_headers_are_the_loopback_names_and_the_extras_with_the_por
     got = allowed_host_headers(81, [" Robot.LAN ", "fe80::1", "[::2]"])
     loopback = {"localhost:81", "127.0.0.1:81", "[::1]:81"}
     assert got == loopback | {"robot.lan:81", "[fe80::1]:81", "[::2]:81"}
+
+
+@pytest.mark.parametrize(
+    ("text", "value"),
+    [
+        ("1 - 2 - 3", -4.0),  # left-associative
+        ("8/4/2", 1.0),
+        ("2*3+4*5", 26.0),
+        ("+2", 2.0),
+        ("-(1+2)*3", -9.0),
+        ("2 * -3", -6.0),
+        ("-.5", -0.5),
+        ("1e2", 100.0),
+        ("  3  ", 3.0),
+        ("2 - -1", 3.0),
+    ],
+)
+def test_dh_expression_values(text, value):
+    from pinmodel.dh.expr import parse_expression
+
+    assert parse_expression(text, angle=False) == value
+
+
+def test_dh_expression_units():
+    from pinmodel.dh.expr import parse_expression
+
+    assert parse_expression("pi rad", angle=True) == math.pi
+    assert parse_expression("180 deg", angle=True) == pytest.approx(math.pi, abs=1e-15)
+    assert parse_expression("pi/2", angle=True) == math.pi / 2
+
+
+@pytest.mark.parametrize(
+    ("text", "angle", "message"),
+    [
+        ("(1", False, "ends too early"),
+        ("(1 2", False, "missing ')'"),
+        ("1/0", False, "division by zero in '1/0'"),
+        ("1 deg", False, "unit 'deg' is only allowed on angles, got '1 deg'"),
+        ("", False, "empty expression ''"),
+        ("deg", True, "empty expression 'deg'"),
+        ("pi pi", False, "unexpected 'pi' in 'pi pi'"),
+        ("1e400", False, "expression '1e400' is not finite"),
+        ("2 $", False, "unexpected character '$' in '2 $'"),
+        ("*2", False, "unexpected '*' in '*2' (allowed: numbers, pi, + - * /)"),
+    ],
+)
+def test_dh_expression_errors_say_what(text, angle, message):
+    from pinmodel.dh.expr import ExpressionError, parse_expression
+
+    with pytest.raises(ExpressionError) as info:
+        parse_expression(text, angle=angle)
+    assert message in str(info.value), str(info.value)
+
+
+def test_dh_motor_and_friction_store_floats_and_name_the_field():
+    """Integers and NumPy scalars come out as Python floats (k_r^2 I_m = 100^2 * 2e-4 = 2 by
+    hand); zero friction is valid; a bad value names its field."""
+    from pinmodel.dh.table import Friction, Motor
+    from pinmodel.errors import ModelError
+
+    motor = Motor(np.float32(0.5), 3)
+    assert type(motor.rotor_inertia) is float
+    assert type(motor.gear_ratio) is float
+    assert Motor(2e-4, 100).armature == pytest.approx(2.0, rel=1e-15)
+    friction = Friction(0, np.float64(1.5))
+    assert type(friction.viscous) is float
+    assert (friction.viscous, friction.coulomb) == (0.0, 1.5)
+    assert Friction(0.0, 0.0).coulomb == 0.0
+    for make, message in [
+        (lambda: Motor(math.nan, 1.0), "motor rotor_inertia must be finite"),
+        (lambda: Motor(1.0, math.inf), "motor gear_ratio must be finite"),
+        (lambda: Motor(-1.0, 1.0), "motor rotor_inertia must be >= 0, got -1.0"),
+        (lambda: Motor(1.0, 0.0), "motor gear_ratio must be non-zero"),
+        (lambda: Friction(math.nan, 0.0), "friction viscous must be finite"),
+        (lambda: Friction(0.0, -2.0), "friction coulomb must be >= 0, got -2.0"),
+    ]:
+        with pytest.raises(ModelError) as info:
+            make()
+        assert message in str(info.value), str(info.value)
+
+
+_DH_FILE = """[robot]
+name = "r"
+convention = "standard"
+{robot}
+[[link]]
+type = "revolute"
+a = 0.1
+alpha = 0.0
+d = 0.0
+{link}
+"""
+
+
+@pytest.mark.parametrize(
+    ("robot", "link", "prefix"),
+    [
+        ("", "inertial = 5", "link 1.inertial: expected a table"),
+        ("", "[link.inertial]\nmass = 1.0\nfoo = 1", "link 1.inertial: unknown field 'foo'"),
+        ("", "[link.inertial]\ncom = [0, 0, 0]", "link 1.inertial: missing required field"),
+        ("", "[link.inertial]\nmass = 'x'", "link 1.inertial.mass: "),
+        ("", "[link.inertial]\nmass = -1.0", "link 1.inertial.mass: mass must be >= 0 kg"),
+        ("", "[link.inertial]\nmass = 1.0\ncom = [0, 0]", "link 1.inertial.com: expected a list"),
+        (
+            "",
+            "[link.inertial]\nmass = 1.0\ninertia_about = 'tip'",
+            "link 1.inertial.inertia_about: ",
+        ),
+        (
+            "",
+            "[link.inertial]\nmass = 1.0\ninertia = 3",
+            "link 1.inertial.inertia: expected a table",
+        ),
+        (
+            "",
+            "[link.inertial]\nmass = 1.0\n[link.inertial.inertia]\nxx = 1.0\nyy = 1.0",
+            "link 1.inertial.inertia: missing required field 'zz'",
+        ),
+        (
+            "",
+            "[link.inertial]\nmass = 1.0\n[link.inertial.inertia]\nxx = 'a'\nyy = 1.0\nzz = 1.0",
+            "link 1.inertial.inertia.xx: ",
+        ),
+        (
+            "",
+            "[link.inertial]\nmass = 1.0\n[link.inertial.inertia]\nxx = -1.0\nyy = 1.0\nzz = 1.0",
+            "link 1.inertial.inertia: ",
+        ),
+        ("", "limits = 2", "link 1.limits: expected a table"),
+        ("", "[link.limits]\nlow = 1.0", "link 1.limits: unknown field 'low'"),
+        ("", "[link.limits]\nlower = 'a'", "link 1.limits.lower: "),
+        ("", "[link.limits]\nlower = 1.0\nupper = 0.5", "link 1.limits: lower limit 1.0 > upper"),
+        ("", "[link.limits]\nvelocity = 0.0", "link 1.limits.velocity: must be > 0, got 0.0"),
+        ("", "[link.limits]\neffort = -1.0", "link 1.limits.effort: must be > 0, got -1.0"),
+        ("", "motor = 1", "link 1.motor: expected a table"),
+        ("", "[link.motor]\nrotor_inertia = 1.0", "link 1.motor: missing required field"),
+        ("", "[link.motor]\nrotor_inertia = 'x'\ngear_ratio = 2.0", "link 1.motor.rotor_inertia: "),
+        ("", "[link.motor]\nrotor_inertia = 1.0\ngear_ratio = 'y'", "link 1.motor.gear_ratio: "),
+        (
+            "",
+            "[link.motor]\nrotor_inertia = -1.0\ngear_ratio = 2.0",
+            "link 1.motor.rotor_inertia: must be >= 0, got -1.0",
+        ),
+        (
+            "",
+            "[link.motor]\nrotor_inertia = 1.0\ngear_ratio = 0.0",
+            "link 1.motor.gear_ratio: must be non-zero",
+        ),
+        ("", "friction = 1", "link 1.friction: expected a table"),
+        ("", "[link.friction]\nstatic = 1.0", "link 1.friction: unknown field 'static'"),
+        ("", "[link.friction]\nviscous = -1.0", "link 1.friction.viscous: must be >= 0, got -1.0"),
+        ("", "[link.friction]\ncoulomb = 'x'", "link 1.friction.coulomb: "),
+        ("", "offset = 'x'", "link 1.offset: "),
+        ("", "joint_name = 5", "link 1.joint_name: expected a string"),
+        ("", "name = 5", "link 1.name: expected a string"),
+        ("", "name = 'has space'", "link 1: link name must start"),
+        ("", "convention = 'modified'", "link 1.convention: mixed conventions"),
+        ("", "convention = 'craig'", "link 1.convention: expected one of"),
+        ("", "alpha_ = 1", "link 1: unknown field 'alpha_'"),
+        ("name2 = 1", "", "[robot]: unknown field 'name2'"),
+        ("source = 5", "", "[robot].source: expected a string"),
+        ("description = 5", "", "[robot].description: expected a string"),
+        ("ee = 5", "", "[robot].ee: expected a string"),
+        ("gravity = [0, 0]", "", "[robot].gravity: expected a list of 3 numbers"),
+    ],
+)
+def test_dh_file_errors_say_where(robot, link, prefix):
+    """Each refused field of a DH file is named in the message: file, link row, field path."""
+    from pinmodel.dh import loads_dh
+    from pinmodel.errors import DHFileError
+
+    with pytest.raises(DHFileError) as info:
+        loads_dh(_DH_FILE.format(robot=robot, link=link), path="r.toml")
+    assert str(info.value).startswith(f"r.toml: {prefix}"), str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("link", "prefix"),
+    [
+        (
+            "[link.inertial]\nmass = 1.0\ncom = ['1 deg', 0, 0]",
+            "link 1.inertial.com[0]: unit 'deg'",
+        ),
+        ("[link.limits]\nvelocity = '1 rad'", "link 1.limits.velocity: unit 'rad'"),
+        ("[link.limits]\neffort = '1 deg'", "link 1.limits.effort: unit 'deg'"),
+    ],
+)
+def test_dh_file_units_only_on_angles(link, prefix):
+    """'deg'/'rad' are accepted on angles only: not on a COM, a speed or an effort."""
+    from pinmodel.dh import loads_dh
+    from pinmodel.errors import DHFileError
+
+    with pytest.raises(DHFileError) as info:
+        loads_dh(_DH_FILE.format(robot="", link=link), path="r.toml")
+    assert str(info.value).startswith(f"r.toml: {prefix}"), str(info.value)
+
+
+def test_dh_file_prismatic_limits_take_no_angle_units():
+    from pinmodel.dh import loads_dh
+    from pinmodel.errors import DHFileError
+
+    text = _DH_FILE.format(robot="", link="").replace(
+        'type = "revolute"\na = 0.1\nalpha = 0.0\nd = 0.0',
+        'type = "prismatic"\na = 0.1\nalpha = 0.0\ntheta = 0.0\n[link.limits]\nlower = "10 deg"',
+    )
+    with pytest.raises(DHFileError, match=r"link 1.limits.lower: unit 'deg'"):
+        loads_dh(text, path="r.toml")
+
+
+def test_dh_file_defaults_and_origin_inertia():
+    """Defaults: revolute limits +-2 pi when only the speed is given, prismatic +-10 m, COM at
+    the origin. inertia_about = "origin" moves the tensor to the COM by the parallel-axis
+    theorem, written out: I_C = I_O - m (|c|^2 I - c c^T)."""
+    from pinmodel.dh import loads_dh
+    from pinmodel.errors import DHFileError
+
+    text = _DH_FILE.format(
+        robot="", link="[link.limits]\nvelocity = 2.0\n[link.inertial]\nmass = 2.0"
+    )
+    row = loads_dh(text).rows[0]
+    assert (row.limits.lower, row.limits.upper) == (-2 * math.pi, 2 * math.pi)
+    assert row.limits.velocity == 2.0
+    assert_close(row.inertial.com, [0.0, 0.0, 0.0], 0.0, what="default com")
+    prismatic = _DH_FILE.format(robot="", link="").replace("d = 0.0", "theta = 0.0")
+    prismatic = prismatic.replace('"revolute"', '"prismatic"')
+    row = loads_dh(prismatic).rows[0]
+    assert (row.limits.lower, row.limits.upper) == (-10.0, 10.0)
+    c, m = np.array([0.1, 0.2, -0.1]), 2.0
+    I_O = np.diag([0.5, 0.6, 0.7])
+    origin = (
+        "[link.inertial]\nmass = 2.0\ncom = [0.1, 0.2, -0.1]\ninertia_about = 'origin'\n"
+        "[link.inertial.inertia]\nxx = 0.5\nyy = 0.6\nzz = 0.7"
+    )
+    row = loads_dh(_DH_FILE.format(robot="", link=origin)).rows[0]
+    expected = I_O - m * ((c @ c) * np.eye(3) - np.outer(c, c))
+    assert_close(row.inertial.inertia, expected, 1e-15, what="I about the COM")
+    bad_com = "[link.inertial]\nmass = 2.0\n[link.inertial.inertia]\nxx = 0.1\nyy = 0.1\nzz = 0.5"
+    with pytest.raises(DHFileError) as info:
+        loads_dh(_DH_FILE.format(robot="", link=bad_com), path="r.toml")
+    assert str(info.value).startswith("r.toml: link 1.inertial.inertia: ")
+    assert "after moving" not in str(info.value)
+    with pytest.raises(DHFileError, match=r"\(after moving the given tensor from the frame origin"):
+        loads_dh(_DH_FILE.format(robot="", link=origin.replace("0.5", "0.01")), path="r.toml")
