@@ -486,3 +486,78 @@ def test_dh_file_defaults_and_origin_inertia():
     assert "after moving" not in str(info.value)
     with pytest.raises(DHFileError, match=r"\(after moving the given tensor from the frame origin"):
         loads_dh(_DH_FILE.format(robot="", link=origin.replace("0.5", "0.01")), path="r.toml")
+
+
+def test_dh_file_limit_bounds():
+    """lower == upper is a valid range in a file too, and a speed or effort of 0.5 is > 0."""
+    from pinmodel.dh import loads_dh
+
+    link = "[link.limits]\nlower = 0.3\nupper = 0.3\nvelocity = 0.5\neffort = 0.5"
+    limits = loads_dh(_DH_FILE.format(robot="", link=link)).rows[0].limits
+    assert (limits.lower, limits.upper, limits.velocity, limits.effort) == (0.3, 0.3, 0.5, 0.5)
+
+
+_PRISMATIC = 'type = "prismatic"\na = 0.1\nalpha = 0.0\ntheta = 0.0'
+_REVOLUTE = 'type = "revolute"\na = 0.1\nalpha = 0.0\nd = 0.0'
+
+
+def _dh_text(joint: str = _REVOLUTE, link: str = "", robot: str = "") -> str:
+    return _DH_FILE.format(robot=robot, link=link).replace(_REVOLUTE, joint)
+
+
+@pytest.mark.parametrize(
+    ("text", "prefix"),
+    [
+        (
+            _dh_text(link="theta = 0.1"),
+            "link 1.theta: theta is the joint variable of a revolute joint: theta_i = q_i + "
+            "offset; give the constant part as 'offset'",
+        ),
+        (
+            _dh_text(_PRISMATIC, link="d = 0.1"),
+            "link 1.d: d is the joint variable of a prismatic joint: d_i = q_i + offset; give "
+            "the constant part as 'offset'",
+        ),
+        (
+            _dh_text('type = "revolute"\na = 0.1\nalpha = 0.0'),
+            "link 1: missing required field 'd' (revolute joint)",
+        ),
+        (
+            _dh_text('type = "prismatic"\na = 0.1\nalpha = 0.0'),
+            "link 1: missing required field 'theta' (prismatic joint)",
+        ),
+        (_dh_text(_PRISMATIC, link="offset = '1 deg'"), "link 1.offset: unit 'deg'"),
+        (_dh_text(link="joint_name = 'link1'"), "link 1: joint name 'link1' is already used"),
+    ],
+)
+def test_dh_file_joint_variable_errors(text, prefix):
+    from pinmodel.dh import loads_dh
+    from pinmodel.errors import DHFileError
+
+    with pytest.raises(DHFileError) as info:
+        loads_dh(text, path="r.toml")
+    assert str(info.value).startswith(f"r.toml: {prefix}"), str(info.value)
+
+
+def test_dh_file_row_fields():
+    """Angles take units (alpha, a prismatic theta, a revolute offset); the field that is the
+    joint variable is 0; a row may restate the table's convention; names, a zero rotor inertia
+    and partial friction (the other coefficient 0) are read as given."""
+    from pinmodel.dh import loads_dh
+
+    link = (
+        "convention = 'standard'\nname = 'arm'\njoint_name = 'shoulder'\noffset = '-90 deg'\n"
+        "[link.motor]\nrotor_inertia = 0.0\ngear_ratio = 50\n[link.friction]\nviscous = 0.3"
+    )
+    row = loads_dh(_dh_text(link=link).replace("alpha = 0.0", "alpha = '90 deg'")).rows[0]
+    assert row.alpha == pytest.approx(math.pi / 2, abs=1e-15)
+    assert row.offset == pytest.approx(-math.pi / 2, abs=1e-15)
+    assert row.theta == 0.0
+    assert (row.name, row.joint_name) == ("arm", "shoulder")
+    assert (row.motor.rotor_inertia, row.motor.gear_ratio) == (0.0, 50.0)
+    assert (row.friction.viscous, row.friction.coulomb) == (0.3, 0.0)
+    prismatic = _PRISMATIC.replace("theta = 0.0", "theta = '30 deg'")
+    row = loads_dh(_dh_text(prismatic, link="[link.friction]\ncoulomb = 0.0")).rows[0]
+    assert row.theta == pytest.approx(math.pi / 6, abs=1e-15)
+    assert row.d == 0.0
+    assert (row.friction.viscous, row.friction.coulomb) == (0.0, 0.0)
