@@ -561,3 +561,44 @@ def test_dh_file_row_fields():
     assert row.theta == pytest.approx(math.pi / 6, abs=1e-15)
     assert row.d == 0.0
     assert (row.friction.viscous, row.friction.coulomb) == (0.0, 0.0)
+
+
+@pytest.mark.parametrize(
+    ("text", "prefix"),
+    [
+        ("[robot]\nname = 'r'\nconvention = 'standard'\n[extra]\n", "top level: unknown field"),
+        ("robot = 1\n[[link]]\ntype = 'revolute'\n", "[robot]: expected a table"),
+        (
+            "link = []\n[robot]\nname = 'r'\nconvention = 'standard'\n",
+            "[[link]]: expected at least",
+        ),
+        ("link = 3\n[robot]\nname = 'r'\nconvention = 'standard'\n", "[[link]]: expected at least"),
+        (_DH_FILE.format(robot="", link="").replace('"standard"', "1"), "[robot].convention: "),
+        (
+            _DH_FILE.format(robot="", link="").replace('"standard"', '"craig"'),
+            "[robot].convention: expected one of standard, modified; got 'craig'",
+        ),
+        (_DH_FILE.format(robot="", link="").replace('name = "r"', "name = 5"), "[robot].name: "),
+    ],
+)
+def test_dh_file_top_level_errors(text, prefix):
+    from pinmodel.dh import loads_dh
+    from pinmodel.errors import DHFileError
+
+    with pytest.raises(DHFileError) as info:
+        loads_dh(text, path="r.toml")
+    assert str(info.value).startswith(f"r.toml: {prefix}"), str(info.value)
+
+
+def test_dh_file_robot_fields_and_defaults():
+    from pinmodel.dh import loads_dh
+
+    table = loads_dh(_DH_FILE.format(robot="", link=""))
+    assert (table.name, table.source, table.description, table.ee) == ("r", "", "", "tool")
+    assert_close(table.gravity, [0.0, 0.0, -9.81], 0.0, what="default gravity")
+    robot = "source = 's'\ndescription = 'd'\nee = 'flange'\ngravity = [0, -9.8, 0]"
+    table = loads_dh(_DH_FILE.format(robot=robot, link=""))
+    assert (table.source, table.description, table.ee) == ("s", "d", "flange")
+    assert_close(table.gravity, [0.0, -9.8, 0.0], 0.0, what="gravity")
+    modified = loads_dh(_DH_FILE.format(robot="", link="").replace('"standard"', '"modified"'))
+    assert modified.convention.value == "modified"
