@@ -602,3 +602,18 @@ def test_dh_file_robot_fields_and_defaults():
     assert_close(table.gravity, [0.0, -9.8, 0.0], 0.0, what="gravity")
     modified = loads_dh(_DH_FILE.format(robot="", link="").replace('"standard"', '"modified"'))
     assert modified.convention.value == "modified"
+
+
+def test_loads_dh_refuses_empty_binary_and_non_text_with_the_name():
+    from pinmodel.dh import loads_dh
+    from pinmodel.errors import DHFileError
+
+    for text, path, message in [
+        ("", None, "<DH text>: empty file"),
+        (" \n", "x.toml", "x.toml: empty (whitespace only)"),
+        ("a\0b", "x.toml", "x.toml: binary data (a NUL character at offset 1), not DH table text"),
+        (b"x", None, "<DH text>: a DH table document must be str, got bytes"),
+    ]:
+        with pytest.raises(DHFileError) as info:
+            loads_dh(text, path)  # type: ignore[arg-type]
+        assert str(info.value) == message
