@@ -617,3 +617,63 @@ def test_loads_dh_refuses_empty_binary_and_non_text_with_the_name():
         with pytest.raises(DHFileError) as info:
             loads_dh(text, path)  # type: ignore[arg-type]
         assert str(info.value) == message
+
+
+def test_dh_joint_limits_bounds_messages_and_defaults():
+    from pinmodel.dh.table import JointLimits, JointType
+    from pinmodel.errors import ModelError
+
+    limits = JointLimits(lower=0.25, upper=0.25, velocity=0.5, effort=0.5)
+    assert (limits.lower, limits.upper, limits.velocity, limits.effort) == (0.25, 0.25, 0.5, 0.5)
+    revolute, prismatic = (
+        JointLimits.default(JointType.REVOLUTE),
+        JointLimits.default(JointType.PRISMATIC),
+    )
+    assert (revolute.lower, revolute.upper) == (-2 * math.pi, 2 * math.pi)
+    assert (prismatic.lower, prismatic.upper) == (-10.0, 10.0)
+    for kwargs, message in [
+        ({"lower": math.nan, "upper": 1.0}, "limit lower must be finite"),
+        ({"lower": 0.0, "upper": 1.0, "velocity": 0.0}, "limits: velocity must be > 0, got 0.0"),
+        ({"lower": 0.0, "upper": 1.0, "effort": 0.0}, "limits: effort must be > 0, got 0.0"),
+    ]:
+        with pytest.raises(ModelError) as info:
+            JointLimits(**kwargs)
+        assert message in str(info.value), str(info.value)
+
+
+def test_dh_table_checks_and_freezes_its_fields():
+    """rows become a tuple of DHRow, the convention an enum; T_base / T_tool must be finite
+    4x4 rigid transforms with last row [0, 0, 0, 1] and are stored read-only, as float64."""
+    from pinmodel.dh import DHRow, DHTable
+    from pinmodel.dh.table import Convention
+    from pinmodel.errors import ModelError
+
+    T_int = [[1, 0, 0, 1], [0, 1, 0, 2], [0, 0, 1, 3], [0, 0, 0, 1]]
+    table = DHTable([DHRow(a=0.1)], convention="modified", T_base=T_int)
+    assert type(table.rows) is tuple
+    assert table.convention is Convention.MODIFIED
+    assert table.T_base.dtype == np.float64
+    assert not table.T_base.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):
+        table.T_base[0, 3] = 5.0
+    assert not table.T_tool.flags.writeable
+    bad_last = np.eye(4)
+    bad_last[3, 3] = 1.5
+    scaled = np.eye(4)
+    scaled[:3, :3] *= 1.5  # det > 0, not a rotation
+    nan = np.eye(4)
+    nan[0, 3] = math.nan
+    for kwargs, message in [
+        ({"T_base": np.eye(3)}, "base transform must be a finite 4x4 homogeneous transform"),
+        ({"T_tool": nan}, "tool transform must be a finite 4x4 homogeneous transform"),
+        ({"T_base": scaled}, "base transform has a rotation part that is not a rotation"),
+        ({"T_tool": bad_last}, "tool transform: last row must be [0, 0, 0, 1]"),
+        ({"name": "has space"}, "robot name must start with a letter"),
+    ]:
+        with pytest.raises(ModelError) as info:
+            DHTable([DHRow(a=0.1)], **kwargs)
+        assert message in str(info.value), str(info.value)
+    with pytest.raises(ModelError, match="a DH table needs at least one row"):
+        DHTable([])
+    with pytest.raises(ModelError, match="DH table rows must be DHRow, got int"):
+        DHTable([DHRow(), 3])
