@@ -669,6 +669,9 @@ def test_dh_table_checks_and_freezes_its_fields():
         ({"T_base": scaled}, "base transform has a rotation part that is not a rotation"),
         ({"T_tool": bad_last}, "tool transform: last row must be [0, 0, 0, 1]"),
         ({"name": "has space"}, "robot name must start with a letter"),
+        ({"ee": "tool frame"}, "end-effector frame name must start with a letter"),
+        ({"gravity": [0.0, 9.81]}, "gravity must be 3 finite numbers [m/s^2], got [0.0, 9.81]"),
+        ({"gravity": [0.0, math.inf, 1.0]}, "gravity must be 3 finite numbers"),
     ]:
         with pytest.raises(ModelError) as info:
             DHTable([DHRow(a=0.1)], **kwargs)
