@@ -680,3 +680,8 @@ def test_dh_table_checks_and_freezes_its_fields():
         DHTable([])
     with pytest.raises(ModelError, match="DH table rows must be DHRow, got int"):
         DHTable([DHRow(), 3])
+
+
+def test_is_rotation_is_false_for_a_matrix_with_a_missing_entry():
+    """'anything not a finite (3, 3) array gives False': None reads as NaN, not an error."""
+    assert sp.is_rotation([[None, 0, 0], [0, 1, 0], [0, 0, 1]]) is False
