@@ -321,7 +321,7 @@ def test_dh_motor_and_friction_store_floats_and_name_the_field():
     ]:
         with pytest.raises(ModelError) as info:
             make()
-        assert message in str(info.value), str(info.value)
+        assert str(info.value).startswith(message), str(info.value)
 
 
 _DH_FILE = """[robot]
@@ -396,6 +396,7 @@ d = 0.0
         ("", "[link.friction]\nviscous = -1.0", "link 1.friction.viscous: must be >= 0, got -1.0"),
         ("", "[link.friction]\ncoulomb = 'x'", "link 1.friction.coulomb: "),
         ("", "offset = 'x'", "link 1.offset: "),
+        ("link = [1]", "", "[robot]: unknown field 'link'"),
         ("", "joint_name = 5", "link 1.joint_name: expected a string"),
         ("", "name = 5", "link 1.name: expected a string"),
         ("", "name = 'has space'", "link 1: link name must start"),
@@ -482,8 +483,12 @@ def test_dh_file_defaults_and_origin_inertia():
     bad_com = "[link.inertial]\nmass = 2.0\n[link.inertial.inertia]\nxx = 0.1\nyy = 0.1\nzz = 0.5"
     with pytest.raises(DHFileError) as info:
         loads_dh(_DH_FILE.format(robot="", link=bad_com), path="r.toml")
-    assert str(info.value).startswith("r.toml: link 1.inertial.inertia: ")
-    assert "after moving" not in str(info.value)
+    from pinmodel.errors import ModelError
+    from pinmodel.inertia import MassProperties
+
+    with pytest.raises(ModelError) as direct:
+        MassProperties(2.0, np.zeros(3), np.diag([0.1, 0.1, 0.5]))
+    assert str(info.value) == f"r.toml: link 1.inertial.inertia: {direct.value}"
     with pytest.raises(DHFileError, match=r"\(after moving the given tensor from the frame origin"):
         loads_dh(_DH_FILE.format(robot="", link=origin.replace("0.5", "0.01")), path="r.toml")
 
@@ -527,6 +532,7 @@ def _dh_text(joint: str = _REVOLUTE, link: str = "", robot: str = "") -> str:
             "link 1: missing required field 'theta' (prismatic joint)",
         ),
         (_dh_text(_PRISMATIC, link="offset = '1 deg'"), "link 1.offset: unit 'deg'"),
+        (_dh_text(_PRISMATIC.replace("theta = 0.0", "theta = 'x'")), "link 1.theta: "),
         (_dh_text(link="joint_name = 'link1'"), "link 1: joint name 'link1' is already used"),
     ],
 )
@@ -685,3 +691,21 @@ def test_dh_table_checks_and_freezes_its_fields():
 def test_is_rotation_is_false_for_a_matrix_with_a_missing_entry():
     """'anything not a finite (3, 3) array gives False': None reads as NaN, not an error."""
     assert sp.is_rotation([[None, 0, 0], [0, 1, 0], [0, 0, 1]]) is False
+
+
+def test_dh_link_rows_must_be_tables(tmp_path):
+    """A [[link]] entry that is not a table is named by its row; a binary file is refused as
+    'not DH table text', with its path."""
+    from pinmodel.dh import load_dh, loads_dh
+    from pinmodel.errors import DHFileError
+
+    text = 'link = [1]\n[robot]\nname = "r"\nconvention = "standard"\n'
+    with pytest.raises(DHFileError) as info:
+        loads_dh(text, path="r.toml")
+    assert str(info.value).startswith("r.toml: link 1: expected a table"), str(info.value)
+    path = tmp_path / "bin.toml"
+    path.write_bytes(b"[robot]\x00")
+    with pytest.raises(DHFileError) as info:
+        load_dh(path)
+    assert str(info.value).startswith(str(path)), str(info.value)
+    assert "not DH table text" in str(info.value), str(info.value)
