@@ -275,6 +275,74 @@ def _cmd_dh2urdf(args: argparse.Namespace) -> int:
     return 0
 
 
+def _parse_locks(items: list[str] | None) -> dict[str, float]:
+    """``--lock JOINT[=VALUE]`` options as {joint: value} (value an expression, default 0)."""
+    from pinmodel.dh.expr import ExpressionError, parse_expression
+
+    out = {}
+    for item in items or ():
+        name, _, value = item.partition("=")
+        if not name:
+            raise PinmodelError(f"--lock {item!r}: expected JOINT or JOINT=VALUE")
+        try:
+            out[name] = parse_expression(value, angle=True) if value else 0.0
+        except ExpressionError as exc:
+            raise PinmodelError(f"--lock {item!r}: {exc}") from None
+    return out
+
+
+def _bullets(items: Sequence[str], width: int = 94) -> list[str]:
+    import textwrap
+
+    out = []
+    for item in items:
+        out += textwrap.wrap(item, width, initial_indent="  - ", subsequent_indent="    ")
+    return out
+
+
+def _cmd_urdf2dh(args: argparse.Namespace) -> int:
+    from pinmodel._files import check_output
+    from pinmodel.dh.urdf2dh import STATED_CHOICES, convert
+    from pinmodel.dh.writer import dumps_dh, write_dh
+    from pinmodel.robot import Robot
+
+    out = check_output(args.output, args.force) if args.output not in (None, "-") else None
+    result = convert(args.robot, args.convention, ee=args.ee, locked=_parse_locks(args.lock))
+    table = result.table
+    comments = [
+        f"{table.name}: {table.convention.value} DH table written by pinmodel urdf2dh from",
+        f"  {table.source.removeprefix('converted from ').removesuffix(' by pinmodel urdf2dh')}",
+        "Meshes and visuals are not part of a DH table: pinmodel dh2urdf of this file draws",
+        "generated geometry. Angles in rad, lengths in m; each inertia about its link's centre",
+        "of mass, in the link's DH frame.",
+        "",
+        "Choices where the geometry leaves one free:",
+        *_bullets(STATED_CHOICES[table.convention.value]),
+    ]
+    if result.notes:
+        comments += ["", "Met in this robot:", *_bullets(result.notes)]
+    error = None
+    if not args.no_verify:  # the table's robot against the URDF's, at random configurations
+        import numpy as np
+
+        urdf_robot = result.robot
+        dh_robot = Robot.from_dh(table)
+        Q = urdf_robot.random_q(20, np.random.default_rng(0))
+        error = max(
+            float(np.abs(urdf_robot.fk(Q) - dh_robot.fk(Q)).max()),
+            float(np.abs(urdf_robot.J(Q) - dh_robot.J(Q)).max()),
+        )
+    if out is None:
+        sys.stdout.write(dumps_dh(table, comments))
+    else:
+        write_dh(table, out, comments=comments, force=args.force)
+        check = "" if error is None else f"; T_b^e and J match the URDF to {error:.1e}"
+        print(
+            f"wrote {out} ({table.n} joints, {table.convention.value} DH{check})", file=sys.stderr
+        )
+    return 0
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     from pinmodel.check import cross_validate, load_pair
     from pinmodel.library import resolve_robot
@@ -532,6 +600,25 @@ def _parser() -> argparse.ArgumentParser:
         help="skip loading the URDF in Pinocchio to compare its kinematics with the table",
     )
     p.set_defaults(func=_cmd_dh2urdf)
+
+    p = sub.add_parser("urdf2dh", help="convert the serial chain of a URDF to a DH table")
+    p.add_argument("robot", help=f"a URDF file or example:NAME. {ROBOT_NAMES_HELP}")
+    p.add_argument(
+        "--convention", choices=("standard", "modified"), default="standard",
+        help="DH convention (default: standard)",
+    )  # fmt: skip
+    p.add_argument("--ee", help="end-effector frame (default: the robot's)")
+    p.add_argument(
+        "--lock", action="append", metavar="JOINT[=VALUE]",
+        help="hold a joint off the chain at a value (rad or m, default 0), repeatable",
+    )  # fmt: skip
+    p.add_argument("-o", "--output", help="output table (.toml; default: standard output)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing output file")
+    p.add_argument(
+        "--no-verify", action="store_true",
+        help="skip comparing the table's T_b^e and J with the URDF's",
+    )  # fmt: skip
+    p.set_defaults(func=_cmd_urdf2dh)
 
     p = sub.add_parser(
         "check",
