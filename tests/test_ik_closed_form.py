@@ -529,5 +529,14 @@ def test_closed_form_does_not_import_pinocchio():
             imported.add(node.module.split(".")[0])
     assert "pinocchio" not in imported
     imported.discard("mutmut")  # mutation testing's trampolines (a copy of the module under test)
-    allowed = {"__future__", "logging", "math", "collections", "dataclasses", "numpy", "pinmodel"}
+    allowed = {
+        "__future__",
+        "logging",
+        "math",
+        "collections",
+        "dataclasses",
+        "numpy",
+        "pinmodel",
+        "typing",
+    }
     assert imported <= allowed

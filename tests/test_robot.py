@@ -258,7 +258,7 @@ def test_inputs_are_converted_or_refused(robot):
         robot.fk(q, frame="no_such_frame")
     assert robot.ee in str(info.value)
     with pytest.raises(InputError, match="rep must be"):
-        robot.J_A(q, rep="xyz")
+        robot.J_A(q, rep="zxz")
 
 
 def _kinova_revolute() -> Robot:

@@ -158,6 +158,8 @@ class Robot:
         urdf: The URDF text the robot was built from (None for a bare Pinocchio model).
         urdf_path: The URDF file, when it came from one (for relative mesh paths).
         locked: Joints of the URDF held at a value and removed from q [rad or m].
+        dh: The :class:`~pinmodel.dh.DHTable` of a robot built by :meth:`from_dh` (the
+            closed-form IK takes the robot itself), else None.
     """
 
     __slots__ = (
@@ -174,6 +176,7 @@ class Robot:
         "_model",
         "_pool",
         "armature",
+        "dh",
         "ee",
         "effort_limit",
         "gravity",
@@ -211,6 +214,7 @@ class Robot:
         self.urdf: str | None = None
         self.urdf_path: Path | None = None
         self.locked: dict[str, float] = {}
+        self.dh: Any = None
         self.name = model.name
         continuous: list[tuple[int, int]] = []
         for jid in range(1, model.njoints):
@@ -394,17 +398,33 @@ class Robot:
         return robot
 
     @classmethod
-    def from_dh(cls, table: Any, *, ee: str | None = None) -> Robot:
+    def from_dh(
+        cls, table: Any, *, ee: str | None = None, gravity: ArrayLike | None = None
+    ) -> Robot:
         """Build from a DH table: a :class:`~pinmodel.dh.DHTable`, a ``.toml`` path or a
-        library name (``"puma560"``). DH frame i is the frame ``frame<i>``."""
+        library name (``"puma560"``). DH frame i is the frame ``frame<i>``; the robot keeps
+        its table as :attr:`dh` (with ``gravity`` when given).
+
+        Args:
+            ee: End-effector frame name; default the table's.
+            gravity: g_0 in the base frame [m/s^2]; default the table's.
+        """
+        import dataclasses
+
         from pinmodel.dh import DHTable, load_dh
         from pinmodel.urdf import dh_to_urdf, urdf_to_string
         from pinmodel.urdf.validate import urdf_document
 
         dh = table if isinstance(table, DHTable) else load_dh(table)
+        if gravity is not None:
+            g = as_array(gravity, 3, "gravity", unit=" [m/s^2]")
+            if g.ndim != 1:
+                raise InputError(f"gravity must have shape (3,), got {g.shape}")
+            dh = dataclasses.replace(dh, gravity=g)
         doc = urdf_document(urdf_to_string(dh_to_urdf(dh)), f"DH table {dh.name}")
         robot = cls.from_document(doc, ee=ee or dh.ee)
         robot.source = f"DH table {dh.name}"
+        robot.dh = dh
         return robot
 
     @classmethod
@@ -417,12 +437,15 @@ class Robot:
         locked: Mapping[str, float] | None = None,
     ) -> Robot:
         """Load an example-robot-data arm by short name (see
-        :data:`pinmodel.library.EXAMPLE_ROBOTS`: ur5, panda, kinova, xarm7, ...); ``locked``
-        as in :meth:`from_urdf`."""
-        from pinmodel.library import example_robot
+        :data:`pinmodel.library.EXAMPLE_ROBOTS`: ur5, panda, kinova, xarm7, ...): the same
+        robot as ``example:NAME`` everywhere, its gripper's joints held (the library's
+        ``locked``); ``locked`` adds to them (or overrides their values), as in
+        :meth:`from_urdf`."""
+        from pinmodel.library import EXAMPLE_ROBOTS, example_robot
 
         path, _, default_ee = example_robot(name)
-        return cls.from_urdf(path, ee=ee or default_ee, gravity=gravity, locked=locked)
+        held = {**dict.fromkeys(EXAMPLE_ROBOTS[name].locked, 0.0), **dict(locked or {})}
+        return cls.from_urdf(path, ee=ee or default_ee, gravity=gravity, locked=held or None)
 
     @classmethod
     def load(cls, name: str | Path) -> Robot:
@@ -642,7 +665,9 @@ class Robot:
 
         Args:
             q: Joint variables, shape (n,) or (N, n) [rad or m].
-            rep: ``"zyz"`` (Euler ZYZ, eq. 3.64) or ``"rpy"`` (R = Rz(phi) Ry(theta) Rx(psi)).
+            rep: ``"zyz"`` (Euler ZYZ, eq. 3.64), ``"rpy"`` (R = Rz(phi) Ry(theta) Rx(psi)),
+                ``"xyz"`` (R = Rx(phi) Ry(theta) Rz(psi)) or ``"rotvec"`` (exponential
+                coordinates); see :data:`pinmodel.analytical.REPRESENTATIONS`.
             frame: Frame name; default the end effector.
 
         Returns:
@@ -650,7 +675,7 @@ class Robot:
 
         Raises:
             SingularityError: at a representation singularity of ``rep`` (sin theta = 0 for
-                ZYZ, cos theta = 0 for RPY), where T_A is not invertible.
+                ZYZ, cos theta = 0 for RPY and XYZ), where T_A is not invertible.
         """
         if rep not in REPRESENTATIONS:
             raise InputError(f"rep must be one of {', '.join(REPRESENTATIONS)}; got {rep!r}")
@@ -667,17 +692,18 @@ class Robot:
         return self._call(lambda x: self._J_A_one(x, fid, rep), (q,), ("q",), (6, self.n))
 
     def euler(self, q: ArrayLike, rep: str = "zyz", frame: str | None = None) -> FloatArray:
-        """phi_e: the Euler angles (ZYZ) or RPY angles of the frame's orientation, shape (3,)
-        [rad], first branch (theta in (0, pi) for ZYZ, (-pi/2, pi/2) for RPY)."""
-        from pinmodel import spatial
+        """phi_e: the frame's orientation in ``rep`` (see
+        :data:`pinmodel.analytical.REPRESENTATIONS`: ZYZ, RPY, XYZ angles or the rotation
+        vector), shape (3,) [rad], first branch (theta in (0, pi) for ZYZ, (-pi/2, pi/2) for RPY
+        and XYZ, |phi| in [0, pi] for the rotation vector)."""
+        from pinmodel.analytical import angles
 
+        if rep not in REPRESENTATIONS:
+            raise InputError(f"rep must be one of {', '.join(REPRESENTATIONS)}; got {rep!r}")
         T = self.fk(q, frame)
         if T.ndim != 2:
             raise InputError("euler takes one configuration")
-        angles = (
-            spatial.rot_to_euler_zyz(T[:3, :3]) if rep == "zyz" else spatial.rot_to_rpy(T[:3, :3])
-        )
-        return np.array(angles)
+        return np.array(angles(T[:3, :3], rep))
 
     def _J_dot_one(self, q: FloatArray, qd: FloatArray, fid: int) -> FloatArray:
         pin.computeJointJacobiansTimeVariation(self._model, self._data, self._config(q), qd)
@@ -790,14 +816,18 @@ class Robot:
         qd: ArrayLike,
         qdd: ArrayLike,
         h_e: ArrayLike | None = None,
+        *,
+        local: bool = False,
     ) -> FloatArray:
         """Joint torques by RNEA (book sec. 7.5):
         tau = B(q) qdd + C(q, qd) qd + F_v qd + F_s sgn(qd) + g(q) + J^T(q) h_e.
 
         Args:
             q, qd, qdd: Joint positions, velocities, accelerations, shape (n,) or (N, n).
-            h_e: End-effector wrench [f_e; mu_e] exerted on the environment, base frame,
-                shape (6,) or (N, 6) [N, N m]; None for free motion.
+            h_e: End-effector wrench [f_e; mu_e] exerted on the environment, at the end
+                effector's origin, shape (6,) or (N, 6) [N, N m]; None for free motion.
+            local: h_e in the end effector's own axes (the book's h_e^e; RTB's ``fext``,
+                ModernRobotics' ``Ftip``) instead of the base frame's.
 
         Returns:
             tau, shape (n,) or (N, n) [N m or N].
@@ -817,7 +847,7 @@ class Robot:
             except (AttributeError, TypeError, ValueError):
                 pass
             return self._rnea_slow(q, qd, qdd)
-        return self._with_wrench(self._id_one, (q, qd, qdd), ("q", "qd", "qdd"), h_e)
+        return self._with_wrench(self._id_one, (q, qd, qdd), ("q", "qd", "qdd"), h_e, local)
 
     def _rnea_slow(self, q: Any, qd: Any, qdd: Any) -> FloatArray:
         arrays = [
@@ -828,7 +858,12 @@ class Robot:
         return self._call(self._id_one, tuple(arrays), ("q", "qd", "qdd"), (self.n,))
 
     def _id_one(
-        self, q: FloatArray, qd: FloatArray, qdd: FloatArray, h: FloatArray | None = None
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        qdd: FloatArray,
+        h: FloatArray | None = None,
+        local: bool = False,
     ) -> FloatArray:
         try:
             tau = _rnea(self._model, self._data, self._config(q), qd, qdd)
@@ -837,7 +872,7 @@ class Robot:
         if self._has_friction:
             tau += self._friction(qd)
         if h is not None:
-            tau += self._JT(q, h)
+            tau += self._JT(q, h, local)
         return tau
 
     def _with_wrench(
@@ -846,12 +881,15 @@ class Robot:
         args: tuple[Any, ...],
         names: tuple[str, ...],
         h_e: ArrayLike,
+        local: bool = False,
     ) -> FloatArray:
-        """fn(*args) + J^T h_e (inverse dynamics) or fn with tau - J^T h_e (direct)."""
+        """fn(*args) + J^T h_e (inverse dynamics) or fn with tau - J^T h_e (direct); h_e in
+        the end effector's axes when ``local``."""
+        local = flag(local, "local")
         h = as_array(h_e, 6, "h_e", unit=" [N, N m]")
         arrays = [self._q_slow(a, nm) for a, nm in zip(args, names, strict=True)]
         if h.ndim == 1 and all(a.ndim == 1 for a in arrays):
-            return fn(*arrays, h=h)
+            return fn(*arrays, h=h, local=local)
         N = max(a.shape[0] for a in [*arrays, h] if a.ndim == 2)
         try:
             full = [np.broadcast_to(a, (N, a.shape[-1])) for a in [*arrays, h]]
@@ -860,11 +898,11 @@ class Robot:
         out = np.empty((N, self.n))
         for k in range(N):
             *xs, hk = (a[k] for a in full)
-            out[k] = fn(*xs, h=hk)
+            out[k] = fn(*xs, h=hk, local=local)
         return out
 
-    def _JT(self, q: FloatArray, h: FloatArray) -> FloatArray:
-        return self._J_one(q, self._ee_id, _LWA).T @ h
+    def _JT(self, q: FloatArray, h: FloatArray, local: bool = False) -> FloatArray:
+        return self._J_one(q, self._ee_id, _LOCAL if local else _LWA).T @ h
 
     def _rnea_batch(self, Q: FloatArray, QD: FloatArray, QDD: FloatArray) -> FloatArray:
         if Q.shape[0] < _PARALLEL_MIN or self._continuous:
@@ -890,6 +928,8 @@ class Robot:
         qd: ArrayLike,
         tau: ArrayLike,
         h_e: ArrayLike | None = None,
+        *,
+        local: bool = False,
     ) -> FloatArray:
         """Joint accelerations by ABA (book sec. 7.6, direct dynamics):
         qdd = B(q)^{-1} (tau - C(q, qd) qd - F_v qd - F_s sgn(qd) - g(q) - J^T(q) h_e).
@@ -897,7 +937,8 @@ class Robot:
         Args:
             q, qd: Joint positions and velocities, shape (n,) or (N, n).
             tau: Joint torques, shape (n,) or (N, n) [N m or N].
-            h_e: End-effector wrench [f_e; mu_e] on the environment, base frame, or None.
+            h_e: End-effector wrench [f_e; mu_e] on the environment, or None.
+            local: h_e in the end effector's own axes instead of the base frame's.
 
         Returns:
             qdd, shape (n,) or (N, n) [rad/s^2 or m/s^2].
@@ -923,7 +964,7 @@ class Robot:
             if all(a.ndim == 2 for a in arrays) and len({a.shape[0] for a in arrays}) == 1:
                 return self._aba_batch(*arrays)
             return self._call(self._fd_one, tuple(arrays), ("q", "qd", "tau"), (self.n,))
-        return self._with_wrench(self._fd_one, (q, qd, tau), ("q", "qd", "tau"), h_e)
+        return self._with_wrench(self._fd_one, (q, qd, tau), ("q", "qd", "tau"), h_e, local)
 
     @property
     def kinematic_only(self) -> bool:
@@ -932,7 +973,12 @@ class Robot:
         return self._kinematic_only
 
     def _fd_one(
-        self, q: FloatArray, qd: FloatArray, tau: FloatArray, h: FloatArray | None = None
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        tau: FloatArray,
+        h: FloatArray | None = None,
+        local: bool = False,
     ) -> FloatArray:
         if self._kinematic_only:
             raise ModelError(
@@ -942,7 +988,7 @@ class Robot:
         if self._has_friction:
             tau = tau - self._friction(qd)
         if h is not None:
-            tau = tau - self._JT(q, h)
+            tau = tau - self._JT(q, h, local)
         try:
             return _aba(self._model, self._data, self._config(q), qd, tau)
         except ValueError as exc:
@@ -958,11 +1004,15 @@ class Robot:
         return np.ascontiguousarray(qdd)
 
     # -- statics and energy ---------------------------------------------------------------
-    def joint_torques(self, q: ArrayLike, h_e: ArrayLike, frame: str | None = None) -> FloatArray:
+    def joint_torques(
+        self, q: ArrayLike, h_e: ArrayLike, frame: str | None = None, *, local: bool = False
+    ) -> FloatArray:
         """Statics: tau = J^T(q) h_e balances the wrench h_e = [f_e; mu_e] exerted by the end
-        effector (book eq. 3.111), base frame. Shape (n,) or (N, n) [N m or N]."""
+        effector (book eq. 3.111), at the frame's origin, in the base frame's axes, or in the
+        frame's own axes with ``local`` (tau = J^e^T h_e^e, the same torques). Shape (n,) or
+        (N, n) [N m or N]."""
         h = as_array(h_e, 6, "h_e", unit=" [N, N m]")
-        J = self.J(q, frame)
+        J = self.J(q, frame, local=local)
         return np.einsum("...ji,...j->...i", J, h) if (J.ndim == 3 or h.ndim == 2) else J.T @ h
 
     def ee_velocity(self, q: ArrayLike, qd: ArrayLike, frame: str | None = None) -> FloatArray:

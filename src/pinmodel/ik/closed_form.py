@@ -47,6 +47,7 @@ import logging
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -62,6 +63,7 @@ __all__ = [
     "IKSolution",
     "anthropomorphic_arm",
     "anthropomorphic_wrist",
+    "branch_code",
     "puma560",
     "spherical_wrist",
     "three_link_planar",
@@ -148,15 +150,30 @@ class IKResult:
         return tuple(s.branch for s in self.solutions)
 
     def solution(self, branch: str) -> IKSolution:
-        """The solution of a named branch.
+        """The solution of a branch, by its name (``"arm right, elbow up, wrist no-flip"``) or
+        by its configuration letters (roboticstoolbox's ``ikine_a`` codes, in any order and
+        case: ``"run"``, ``"NUR"``): the first letter of each posture word, right/left,
+        up/down, no-flip/flip, singular.
 
         Raises:
-            NotFoundError: No solution has this branch name (the message lists them).
+            NotFoundError: No solution has this branch (the message lists names and codes).
         """
         for s in self.solutions:
             if s.branch == branch:
                 return s
-        raise NotFoundError(f"no solution with branch {branch!r}; branches: {list(self.branches)}")
+        if isinstance(branch, str) and branch.isalpha():
+            wanted = sorted(branch.lower())
+            for s in self.solutions:
+                if sorted(branch_code(s.branch)) == wanted:
+                    return s
+        listed = ", ".join(f"{b!r} ({branch_code(b)})" for b in self.branches)
+        raise NotFoundError(f"no solution with branch {branch!r}; branches: {listed}")
+
+
+def branch_code(branch: str) -> str:
+    """The configuration letters of a branch name: ``"arm right, elbow up, wrist no-flip"``
+    -> ``"run"`` (the first letter of each posture word after its joint group)."""
+    return "".join(part.split()[-1][0] for part in branch.split(",") if part.strip())
 
 
 # ----------------------------------------------------------------------------------------------
@@ -168,6 +185,12 @@ _ANGLE_NAMES = {0.0: "0", math.pi / 2: "pi/2", -math.pi / 2: "-pi/2"}
 
 def _angle_diff(a: float, b: float) -> float:
     return abs(math.remainder(a - b, _TWO_PI))
+
+
+def _table_of(table: Any) -> Any:
+    """The DHTable of a table, or of a Robot built from one (:attr:`Robot.dh`)."""
+    dh = getattr(table, "dh", None)
+    return dh if isinstance(dh, DHTable) else table
 
 
 def _check_table(
@@ -187,7 +210,9 @@ def _check_table(
         positive: (row, field) pairs that must be > 0 (the posture names assume it).
     """
     if not isinstance(table, DHTable):
-        raise ModelError(f"{func}: expected a DHTable, got {type(table).__name__}")
+        raise ModelError(
+            f"{func}: expected a DHTable or a Robot built from one, got {type(table).__name__}"
+        )
     where = f"{func}: table {table.name!r}"
     if table.convention is not Convention.STANDARD:
         raise ModelError(
@@ -498,7 +523,7 @@ def _wrist(R: FloatArray, sigma: float) -> tuple[list[tuple[tuple[float, float, 
 _PI_2 = math.pi / 2
 
 
-def three_link_planar(table: DHTable, p_x: float, p_y: float, phi: float) -> IKResult:
+def three_link_planar(table: Any, p_x: float, p_y: float, phi: float) -> IKResult:
     """Inverse kinematics of the three-link planar arm (book sec. 2.12.1): 2 solutions.
 
     Structure (book Table 2.1): three revolute joints, alpha_i = 0, a1 != 0, a2 != 0 (the d_i
@@ -533,6 +558,7 @@ def three_link_planar(table: DHTable, p_x: float, p_y: float, phi: float) -> IKR
     """
     func = "three_link_planar"
     zero_twist = {"alpha": 0.0}
+    table = _table_of(table)
     _check_table(
         table,
         func,
@@ -581,7 +607,7 @@ def three_link_planar(table: DHTable, p_x: float, p_y: float, phi: float) -> IKR
     return _finish(table, func, candidates, residual, notes)
 
 
-def anthropomorphic_arm(table: DHTable, p: ArrayLike) -> IKResult:
+def anthropomorphic_arm(table: Any, p: ArrayLike) -> IKResult:
     """Inverse kinematics of the anthropomorphic arm (book sec. 2.12.4): 4 solutions.
 
     Structure (book Table 2.3): a1 = 0, alpha1 = pi/2; alpha2 = 0, d2 = 0, a2 > 0; alpha3 = 0,
@@ -618,6 +644,7 @@ def anthropomorphic_arm(table: DHTable, p: ArrayLike) -> IKResult:
         InputError: p is not a finite (3,) array.
     """
     func = "anthropomorphic_arm"
+    table = _table_of(table)
     _check_table(
         table,
         func,
@@ -637,7 +664,7 @@ def anthropomorphic_arm(table: DHTable, p: ArrayLike) -> IKResult:
     return _finish(table, func, candidates, _Residual(target, slice(0, 3), slice(3, 4)), notes)
 
 
-def spherical_wrist(table: DHTable, R: ArrayLike) -> IKResult:
+def spherical_wrist(table: Any, R: ArrayLike) -> IKResult:
     """Inverse kinematics of the spherical wrist (book sec. 2.12.5): 2 solutions.
 
     Structure (book Table 2.4, rows 4-6 there, 1-3 here): a_i = 0, alpha = (-pi/2, pi/2, 0),
@@ -669,6 +696,7 @@ def spherical_wrist(table: DHTable, R: ArrayLike) -> IKResult:
         InputError: R is not a finite rotation matrix.
     """
     func = "spherical_wrist"
+    table = _table_of(table)
     _check_table(
         table,
         func,
@@ -714,7 +742,7 @@ def _decoupled(table: DHTable, func: str, T: ArrayLike, arm_word: str) -> IKResu
     return _finish(table, func, candidates, residual, notes)
 
 
-def anthropomorphic_wrist(table: DHTable, T: ArrayLike) -> IKResult:
+def anthropomorphic_wrist(table: Any, T: ArrayLike) -> IKResult:
     """Anthropomorphic arm with spherical wrist by kinematic decoupling (book sec. 2.12.2,
     2.12.4, 2.12.5): up to 8 solutions.
 
@@ -749,6 +777,7 @@ def anthropomorphic_wrist(table: DHTable, T: ArrayLike) -> IKResult:
         InputError: T is not a finite homogeneous transform.
     """
     func = "anthropomorphic_wrist"
+    table = _table_of(table)
     _check_table(
         table,
         func,
@@ -768,7 +797,7 @@ def anthropomorphic_wrist(table: DHTable, T: ArrayLike) -> IKResult:
     return _decoupled(table, func, T, "shoulder")
 
 
-def puma560(table: DHTable, T: ArrayLike) -> IKResult:
+def puma560(table: Any, T: ArrayLike) -> IKResult:
     """Inverse kinematics of the PUMA 560 (Paul and Zhang, IJRR 5(2) 1986, in the standard-DH
     frames of Corke's Robotics Toolbox, robots/puma560.toml): up to 8 solutions.
 
@@ -794,7 +823,7 @@ def puma560(table: DHTable, T: ArrayLike) -> IKResult:
     wrist solution per arm solution ("..., wrist singular", theta4 = 0) is returned.
 
     Args:
-        table: The DH table (``pinmodel.load_dh("puma560")``).
+        table: The DH table (``pinmodel.load_dh("puma560")``), or a Robot built from it.
         T: End-effector pose in the base frame, shape (4, 4).
 
     Returns:
@@ -805,6 +834,7 @@ def puma560(table: DHTable, T: ArrayLike) -> IKResult:
         InputError: T is not a finite homogeneous transform.
     """
     func = "puma560"
+    table = _table_of(table)
     _check_table(
         table,
         func,
