@@ -45,6 +45,7 @@ TOLERANCES: dict[str, float] = {
     "RNEA": 1e-9,
     "ABA": 1e-9,
     "energy": 1e-9,
+    "friction": 1e-12,  # a product and a sum per joint: rounding only
     "B symmetric positive definite": 1e-9,
     "Bdot - 2C skew-symmetric": 1e-9,
     "RNEA = B qdd + C qd + g + friction": 1e-9,
@@ -173,6 +174,7 @@ DYNAMICS_QUANTITIES = (
     "RNEA",
     "ABA",
     "energy",
+    "friction",
     "B symmetric positive definite",
     "Bdot - 2C skew-symmetric",
     "RNEA = B qdd + C qd + g + friction",
@@ -293,6 +295,12 @@ def _check_chunk(
         check("C").add(C[k], C_ref[k])
         check("RNEA").add(tau[k], reference.rnea(q, qd, qdd))
         check("ABA").add(qdd_back[k], qdd_ref[k])
+        qd_stop = qd.copy()
+        qd_stop[k % facade.n] = 0.0  # sgn(0) = 0: a joint at rest has no Coulomb torque
+        check("friction").add(
+            facade.friction(np.stack([qd, qd_stop])),
+            [reference.friction(qd), reference.friction(qd_stop)],
+        )
         check("energy").add(
             [facade.kinetic_energy(q, qd), facade.potential_energy(q)],
             [0.5 * qd @ B_ref[k] @ qd, reference.potential_energy(q)],

@@ -11,9 +11,10 @@ the book's conventions and friction. Conventions (Siciliano et al. 2009):
   base frame (Pinocchio's ``LOCAL_WORLD_ALIGNED``), book eq. 3.56.
 * h_e = [f_e; mu_e]: the wrench the end effector exerts on the environment, in the base frame,
   at the end-effector origin (book eq. 7.42): it enters the dynamics as tau = ... + J^T h_e.
-* Dynamics: B(q) qdd + C(q, qd) qd + F_v qd + F_s sgn(qd) + g(q) = tau - J^T(q) h_e (eq. 7.42,
-  7.83), with the rotors as their reflected inertia k_r^2 I_m on the diagonal of B (Pinocchio's
-  ``armature``).
+* Dynamics: B(q) qdd + C(q, qd) qd + tau_f(qd) + g(q) = tau - J^T(q) h_e (eq. 7.42, 7.83),
+  tau_f = F_v qd + F_s sgn(qd) in the book, here with an asymmetric Coulomb term (F_s+ when
+  qd > 0, -F_s- when qd < 0, see :meth:`Robot.friction`), with the rotors as their reflected
+  inertia k_r^2 I_m on the diagonal of B (Pinocchio's ``armature``).
 
 Fast path: each method checks ``x.dtype is float64``, calls Pinocchio (which checks the length
 and refuses a 2-D batch at once), then checks finiteness in one C call (the sum of squares,
@@ -151,7 +152,12 @@ class Robot:
         lower, upper: Joint position limits, shape (n,) [rad or m] ([-pi, pi] for a continuous
             joint, which has none).
         gravity: Gravity acceleration g_0 in the base frame, shape (3,) [m/s^2].
-        F_v, F_s: Viscous [N m s/rad] and Coulomb [N m] friction coefficients, shape (n,).
+        F_v: Viscous friction coefficients, shape (n,) [N m s/rad or N s/m].
+        F_s_pos, F_s_neg: Coulomb friction magnitudes for qd > 0 (F_s+) and qd < 0 (F_s-),
+            shape (n,) [N m or N]: tau_f = F_v qd + F_s+ (qd > 0), F_v qd - F_s- (qd < 0), 0
+            at qd = 0.
+        F_s: Their mean (F_s+ + F_s-)/2, shape (n,): the book's symmetric F_s, equal to F_s+ and
+            F_s- for a symmetric model (what Pinocchio's ``model.friction`` holds).
         armature: Reflected rotor inertias k_r^2 I_m, shape (n,) [kg m^2].
         effort_limit, velocity_limit: |tau| and |qd| limits of the URDF, shape (n,)
             [N m or N, rad/s or m/s].
@@ -164,8 +170,12 @@ class Robot:
 
     __slots__ = (
         "F_s",
+        "F_s_neg",
+        "F_s_pos",
         "F_v",
+        "_asymmetric",
         "_continuous",
+        "_dF_s",
         "_data",
         "_ee_id",
         "_fast",
@@ -200,6 +210,7 @@ class Robot:
         ee: str | None = None,
         gravity: ArrayLike | None = None,
         source: str = "",
+        coulomb: tuple[ArrayLike, ArrayLike] | None = None,
     ) -> None:
         """Wrap a Pinocchio model (prefer the ``from_*`` constructors, which validate files).
 
@@ -208,6 +219,9 @@ class Robot:
             ee: End-effector frame name; default: the last frame of the model.
             gravity: g_0 in the base frame [m/s^2]; default: the model's gravity.
             source: Where the model came from (for messages).
+            coulomb: (F_s+, F_s-), the Coulomb friction magnitudes for qd > 0 and qd < 0,
+                each shape (n,) and >= 0 [N m or N]; default: the model's symmetric
+                ``friction`` for both. The robot's model then holds their mean.
         """
         model = pin.Model(model)
         self.source = source
@@ -253,7 +267,25 @@ class Robot:
         self.joint_names = tuple(model.names[j] for j in range(1, model.njoints))
         self.lower, self.upper = self._limits()
         self.F_v = np.array(model.damping, dtype=np.float64)
+        if coulomb is None:
+            self.F_s_pos = np.array(model.friction, dtype=np.float64)
+            self.F_s_neg = self.F_s_pos.copy()
+        else:
+            self.F_s_pos, self.F_s_neg = (
+                as_array(side, self.n, name, unit=" [N m or N]")
+                for side, name in zip(coulomb, ("F_s+", "F_s-"), strict=True)
+            )
+            for side, name in ((self.F_s_pos, "F_s+"), (self.F_s_neg, "F_s-")):
+                if side.shape != (self.n,) or np.any(side < 0.0):
+                    raise InputError(
+                        f"{name} must be {self.n} numbers >= 0 [N m or N], got {side.tolist()}"
+                    )
+            model.friction = 0.5 * (self.F_s_pos + self.F_s_neg)
         self.F_s = np.array(model.friction, dtype=np.float64)
+        # tau_f = F_v qd + sgn(qd) (F_s + dF_s sgn(qd)), dF_s = (F_s+ - F_s-)/2: one product
+        # and one sum more than the symmetric law, paid only by asymmetric models.
+        self._dF_s = 0.5 * (self.F_s_pos - self.F_s_neg)
+        self._asymmetric = bool(np.any(self._dF_s))
         self.armature = np.array(model.armature, dtype=np.float64)
         self.effort_limit = np.array(model.effortLimit, dtype=np.float64)
         self.velocity_limit = np.array(model.velocityLimit, dtype=np.float64)
@@ -262,6 +294,9 @@ class Robot:
             self.upper,
             self.F_v,
             self.F_s,
+            self.F_s_pos,
+            self.F_s_neg,
+            self._dF_s,
             self.armature,
             self.effort_limit,
             self.velocity_limit,
@@ -391,7 +426,16 @@ class Robot:
                 model.armature[model.joints[jid].idx_v] = value
         if gravity is None:
             gravity = summary.gravity
-        robot = cls(model, ee=ee or summary.ee, gravity=gravity, source=display)
+        coulomb = None
+        if summary.coulomb:
+            positive = np.array(model.friction, dtype=np.float64)
+            negative = positive.copy()
+            for joint_name, (pos, neg) in summary.coulomb.items():
+                if model.existJointName(joint_name):
+                    iv = model.joints[model.getJointId(joint_name)].idx_v
+                    positive[iv], negative[iv] = pos, neg
+            coulomb = (positive, negative)
+        robot = cls(model, ee=ee or summary.ee, gravity=gravity, source=display, coulomb=coulomb)
         robot.urdf = doc.text
         robot.urdf_path = doc.path
         robot.locked = dict(locked or {})
@@ -725,12 +769,17 @@ class Robot:
 
     # -- dynamics -------------------------------------------------------------------------
     def _friction(self, qd: FloatArray) -> FloatArray:
+        if self._asymmetric:
+            s = np.sign(qd)
+            return self.F_v * qd + s * (self.F_s + self._dF_s * s)
         if self._has_coulomb:
             return self.F_v * qd + self.F_s * np.sign(qd)
         return self.F_v * qd
 
     def friction(self, qd: ArrayLike) -> FloatArray:
-        """Joint friction F_v qd + F_s sgn(qd) (book eq. 7.83), shape (n,) or (N, n) [N m]."""
+        """Joint friction (book eq. 7.83 with an asymmetric Coulomb term), shape (n,) or (N, n):
+        tau_f = F_v qd + F_s+ where qd > 0, F_v qd - F_s- where qd < 0, 0 where qd = 0
+        (= F_v qd + F_s sgn(qd) when F_s+ = F_s- = F_s) [N m or N]."""
         qd_arr = self._q_slow(qd, "qd")
         return self._friction(qd_arr)
 
@@ -800,7 +849,7 @@ class Robot:
             raise InputError(str(exc)) from None
 
     def n_(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-        """n(q, qd) = C(q, qd) qd + F_v qd + F_s sgn(qd) + g(q) (book eq. 7.82 with friction),
+        """n(q, qd) = C(q, qd) qd + tau_f(qd) + g(q) (book eq. 7.82 with :meth:`friction`),
         shape (n,) or (N, n). (Named ``n_`` because ``n`` is the number of joints.)"""
         return self._call(self._n_one, (q, qd), ("q", "qd"), (self.n,))
 
@@ -820,7 +869,7 @@ class Robot:
         local: bool = False,
     ) -> FloatArray:
         """Joint torques by RNEA (book sec. 7.5):
-        tau = B(q) qdd + C(q, qd) qd + F_v qd + F_s sgn(qd) + g(q) + J^T(q) h_e.
+        tau = B(q) qdd + C(q, qd) qd + tau_f(qd) + g(q) + J^T(q) h_e, tau_f of :meth:`friction`.
 
         Args:
             q, qd, qdd: Joint positions, velocities, accelerations, shape (n,) or (N, n).
@@ -932,7 +981,8 @@ class Robot:
         local: bool = False,
     ) -> FloatArray:
         """Joint accelerations by ABA (book sec. 7.6, direct dynamics):
-        qdd = B(q)^{-1} (tau - C(q, qd) qd - F_v qd - F_s sgn(qd) - g(q) - J^T(q) h_e).
+        qdd = B(q)^{-1} (tau - C(q, qd) qd - tau_f(qd) - g(q) - J^T(q) h_e), tau_f of
+        :meth:`friction`.
 
         Args:
             q, qd: Joint positions and velocities, shape (n,) or (N, n).
@@ -1054,28 +1104,34 @@ class Robot:
     def parameters(self) -> FloatArray:
         """Dynamic parameters pi with tau = Y(q, qd, qdd) pi (book eq. 7.81), per joint body in
         the book's order: m, m l_C (3), inertia about the body-frame origin (xx, xy, xz, yy,
-        yz, zz), then the rotor term I_a (armature k_r^2 I_m), then F_v and F_s per joint.
-        Shape (13 n,): 10 n body parameters, then n rotor, n viscous and n Coulomb terms. The
+        yz, zz), then the rotor term I_a (armature k_r^2 I_m), then F_v, F_s+ and F_s- per joint.
+        Shape (14 n,): 10 n body parameters, then n rotor, n viscous, n Coulomb F_s+ (qd > 0)
+        and n Coulomb F_s- (qd < 0) terms (a symmetric model has F_s+ = F_s- = F_s). The
         body frame is the frame of joint i as Pinocchio holds it (for
         a DH robot: DH frame i in the modified convention, F_{i-1} Rz(q_i) in the standard)."""
         per = []
         for jid in range(1, self._model.njoints):
             p = self._model.inertias[jid].toDynamicParameters()
             per.append(p[_BOOK_ORDER])
-        pi = np.concatenate([np.array(per).reshape(-1), self.armature, self.F_v, self.F_s])
+        pi = np.concatenate(
+            [np.array(per).reshape(-1), self.armature, self.F_v, self.F_s_pos, self.F_s_neg]
+        )
         return pi
 
     def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
         """Y(q, qd, qdd) with tau = Y pi exactly (book eq. 7.81); pi from :meth:`parameters`.
-        Shape (n, 13 n) or (N, n, 13 n)."""
+        The Coulomb columns are diag(qd > 0) for F_s+ and -diag(qd < 0) for F_s-.
+        Shape (n, 14 n) or (N, n, 14 n)."""
         n = self.n
 
         def one(a: FloatArray, b: FloatArray, c: FloatArray) -> FloatArray:
             Y = pin.computeJointTorqueRegressor(self._model, self._data, self._config(a), b, c)
             Yb = Y.reshape(n, -1, 10)[:, :, _BOOK_ORDER].reshape(n, -1)
-            return np.hstack([Yb, np.diag(c), np.diag(b), np.diag(np.sign(b))])
+            positive = np.diag((b > 0.0).astype(np.float64))
+            negative = -np.diag((b < 0.0).astype(np.float64))
+            return np.hstack([Yb, np.diag(c), np.diag(b), positive, negative])
 
-        return self._call(one, (q, qd, qdd), ("q", "qd", "qdd"), (n, 13 * n))
+        return self._call(one, (q, qd, qdd), ("q", "qd", "qdd"), (n, 14 * n))
 
     # -- sampling -------------------------------------------------------------------------
     def random_q(

@@ -59,7 +59,7 @@ _LIMIT_KEYS = {"lower", "upper", "velocity", "effort"}
 _INERTIAL_KEYS = {"mass", "com", "inertia", "inertia_about"}
 _INERTIA_KEYS = {"xx", "yy", "zz", "xy", "xz", "yz"}
 _MOTOR_KEYS = {"rotor_inertia", "gear_ratio"}
-_FRICTION_KEYS = {"viscous", "coulomb"}
+_FRICTION_KEYS = {"viscous", "coulomb", "coulomb_positive", "coulomb_negative"}
 
 
 class _Ctx:
@@ -177,6 +177,37 @@ def _inertial(ctx: _Ctx, raw: Any, where: str) -> MassProperties:
         ) from None
 
 
+def _friction(ctx: _Ctx, raw: Any, where: str) -> Friction:
+    """``viscous`` and either ``coulomb`` (symmetric) or both ``coulomb_positive`` (F_s+, for
+    qd > 0) and ``coulomb_negative`` (F_s-, the magnitude for qd < 0); all >= 0."""
+    sub = ctx.table(raw, where)
+    ctx.keys(sub, _FRICTION_KEYS, set(), where)
+    sides = [k for k in ("coulomb_positive", "coulomb_negative") if k in sub]
+    if "coulomb" in sub and sides:
+        raise ctx.error(
+            where,
+            f"give either 'coulomb' (symmetric) or 'coulomb_positive' and 'coulomb_negative' "
+            f"(asymmetric), not both: got 'coulomb' and {', '.join(map(repr, sides))}",
+        )
+    if len(sides) == 1:
+        other = "coulomb_negative" if sides[0] == "coulomb_positive" else "coulomb_positive"
+        raise ctx.error(
+            where,
+            f"missing field {other!r}: asymmetric Coulomb friction needs both "
+            "'coulomb_positive' (qd > 0) and 'coulomb_negative' (qd < 0)",
+        )
+    values = {k: ctx.number(v, f"{where}.{k}") for k, v in sub.items()}
+    for key, value in values.items():
+        if value < 0.0:
+            hint = (
+                " (a magnitude: F_s- is the size of the torque for qd < 0)"
+                if key == "coulomb_negative"
+                else ""
+            )
+            raise ctx.error(f"{where}.{key}", f"must be >= 0, got {value!r}{hint}")
+    return Friction(**values)
+
+
 def _link(ctx: _Ctx, raw: Any, i: int, convention: Convention) -> DHRow:
     where = f"link {i}"
     table = ctx.table(raw, where)
@@ -233,13 +264,7 @@ def _link(ctx: _Ctx, raw: Any, i: int, convention: Convention) -> DHRow:
             raise ctx.error(f"{where}.motor.gear_ratio", "must be non-zero")
         kwargs["motor"] = Motor(rotor, ratio)
     if "friction" in table:
-        sub = ctx.table(table["friction"], f"{where}.friction")
-        ctx.keys(sub, _FRICTION_KEYS, set(), f"{where}.friction")
-        values = {k: ctx.number(sub.get(k, 0.0), f"{where}.friction.{k}") for k in _FRICTION_KEYS}
-        for key, value in values.items():
-            if value < 0.0:
-                raise ctx.error(f"{where}.friction.{key}", f"must be >= 0, got {value!r}")
-        kwargs["friction"] = Friction(**values)
+        kwargs["friction"] = _friction(ctx, table["friction"], f"{where}.friction")
     try:
         return DHRow(**kwargs)
     except ModelError as exc:

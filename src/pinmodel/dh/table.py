@@ -146,24 +146,91 @@ class Motor:
         return self.gear_ratio**2 * self.rotor_inertia
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Friction:
-    """Joint friction tau_f = F_v qd + F_s sgn(qd), joint side (book eq. 7.83).
+    """Joint friction, joint side (book eq. 7.83, with an asymmetric Coulomb term):
+
+        tau_f = F_v qd + F_s+   if qd > 0,
+                F_v qd - F_s-   if qd < 0,
+                0               if qd = 0,
+
+    with F_s+, F_s- >= 0 the magnitudes of the Coulomb torque in each direction. The symmetric
+    case F_s+ = F_s- = F_s is the book's tau_f = F_v qd + F_s sgn(qd); in general
+    tau_f = F_v qd + F_s sgn(qd) + dF_s |sgn(qd)| with F_s = (F_s+ + F_s-)/2 and
+    dF_s = (F_s+ - F_s-)/2.
+
+    ``Friction(F_v, F_s)`` is the symmetric case; ``Friction(F_v, coulomb_positive=F_s+,
+    coulomb_negative=F_s-)`` the asymmetric one. After construction all three Coulomb fields are
+    set: ``coulomb`` is then the mean (F_s+ + F_s-)/2.
 
     Attributes:
         viscous: F_v [N m s/rad or N s/m].
-        coulomb: F_s [N m or N].
+        coulomb: F_s, the symmetric value, or the mean of F_s+ and F_s- [N m or N].
+        coulomb_positive: F_s+, magnitude of the Coulomb torque when qd > 0 [N m or N].
+        coulomb_negative: F_s-, magnitude of the Coulomb torque when qd < 0 [N m or N].
     """
 
-    viscous: float = 0.0
-    coulomb: float = 0.0
+    viscous: float
+    coulomb: float
+    coulomb_positive: float
+    coulomb_negative: float
 
-    def __post_init__(self) -> None:
-        for name in ("viscous", "coulomb"):
-            value = _check_finite(getattr(self, name), f"friction {name}")
+    def __init__(
+        self,
+        viscous: float = 0.0,
+        coulomb: float | None = None,
+        *,
+        coulomb_positive: float | None = None,
+        coulomb_negative: float | None = None,
+    ) -> None:
+        if (coulomb_positive is None) != (coulomb_negative is None):
+            missing = "coulomb_negative" if coulomb_negative is None else "coulomb_positive"
+            raise ModelError(
+                "friction: asymmetric Coulomb friction needs both coulomb_positive and "
+                f"coulomb_negative; {missing} is missing"
+            )
+        given = {
+            "viscous": viscous,
+            "coulomb": coulomb,
+            "coulomb_positive": coulomb_positive,
+            "coulomb_negative": coulomb_negative,
+        }
+        values: dict[str, float] = {}
+        for name, raw in given.items():
+            if raw is None:
+                continue
+            value = _check_finite(raw, f"friction {name}")
             if value < 0.0:
                 raise ModelError(f"friction {name} must be >= 0, got {value!r}")
+            values[name] = value
+        if coulomb_positive is None:
+            values["coulomb"] = values["coulomb_positive"] = values["coulomb_negative"] = (
+                values.get("coulomb", 0.0)
+            )
+        else:
+            mean = 0.5 * (values["coulomb_positive"] + values["coulomb_negative"])
+            if "coulomb" in values and values["coulomb"] != mean:
+                raise ModelError(
+                    "friction: give either coulomb (symmetric) or coulomb_positive and "
+                    f"coulomb_negative, not both (coulomb = {values['coulomb']!r} is not their "
+                    f"mean {mean!r})"
+                )
+            values["coulomb"] = mean
+        for name, value in values.items():
             object.__setattr__(self, name, value)
+
+    @property
+    def is_symmetric(self) -> bool:
+        """True when F_s+ == F_s-."""
+        return self.coulomb_positive == self.coulomb_negative
+
+    def torque(self, qd: float) -> float:
+        """tau_f at joint velocity qd [rad/s or m/s] (see the class docstring) [N m or N]."""
+        if qd > 0.0:
+            return self.viscous * qd + self.coulomb_positive
+        if qd < 0.0:
+            return self.viscous * qd - self.coulomb_negative
+        return 0.0
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,8 @@ base frame) and the tool transform T_n^e (the end-effector frame in DH frame n).
 
 Dynamics: each body of the chain (a link and the fixed links folded into it, as Pinocchio
 builds it) is expressed in its DH frame: mass, centre of mass and inertia about the centre of
-mass. Friction comes from ``<dynamics damping friction>``, limits from ``<limit>``, motors from
+mass. Friction comes from ``<dynamics damping friction>`` (asymmetric Coulomb friction from
+``<pinmodel><friction>``), limits from ``<limit>``, motors from
 the ``<pinmodel>`` extension (k_r and I_m when given, else the armature as I_m with k_r = 1).
 Meshes and visuals are not part of a DH table (:func:`pinmodel.urdf.dh_to_urdf` draws generated
 geometry for the result).
@@ -425,8 +426,12 @@ def _convert_robot(robot: Any, convention: str = "standard") -> UrdfToDH:
             motor = Motor(float(model.armature[iv]), 1.0)
             notes.append(f"joint {name!r}: armature {model.armature[iv]:g} written as I_m, k_r = 1")
         friction = None
-        if model.damping[iv] > 0 or model.friction[iv] > 0:
-            friction = Friction(float(model.damping[iv]), float(model.friction[iv]))
+        viscous = float(robot.F_v[iv])
+        positive, negative = float(robot.F_s_pos[iv]), float(robot.F_s_neg[iv])
+        if positive != negative:  # the <pinmodel><friction> extension
+            friction = Friction(viscous, coulomb_positive=positive, coulomb_negative=negative)
+        elif viscous > 0 or positive > 0:
+            friction = Friction(viscous, positive)
         rows.append(
             DHRow(
                 a=a, alpha=alpha,

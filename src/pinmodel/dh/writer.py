@@ -92,7 +92,14 @@ def _row(row: DHRow, i: int) -> list[str]:
             "",
             "[link.friction]",
             f"viscous = {_num(row.friction.viscous)}",
-            f"coulomb = {_num(row.friction.coulomb)}",
+            *(
+                [f"coulomb = {_num(row.friction.coulomb)}"]
+                if row.friction.is_symmetric
+                else [
+                    f"coulomb_positive = {_num(row.friction.coulomb_positive)}  # qd > 0",
+                    f"coulomb_negative = {_num(row.friction.coulomb_negative)}  # qd < 0",
+                ]
+            ),
         ]
     return out
 

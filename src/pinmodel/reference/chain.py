@@ -261,7 +261,8 @@ class ChainJoint:
         link: Mass properties of link i in frame i.
         armature: Reflected rotor inertia k_r^2 I_m [kg m^2], added to B_ii.
         viscous: F_v [N m s/rad or N s/m].
-        coulomb: F_s [N m or N].
+        coulomb_positive: F_s+, Coulomb friction when qd > 0 [N m or N].
+        coulomb_negative: F_s-, magnitude of the Coulomb friction when qd < 0 [N m or N].
     """
 
     name: str
@@ -269,10 +270,11 @@ class ChainJoint:
     link: LinkInertia = field(default_factory=LinkInertia)
     armature: float = 0.0
     viscous: float = 0.0
-    coulomb: float = 0.0
+    coulomb_positive: float = 0.0
+    coulomb_negative: float = 0.0
 
     def __post_init__(self) -> None:
-        for key in ("armature", "viscous", "coulomb"):
+        for key in ("armature", "viscous", "coulomb_positive", "coulomb_negative"):
             value = float(getattr(self, key))
             if not math.isfinite(value) or value < 0.0:
                 raise ModelError(f"joint {self.name!r}: {key} must be finite and >= 0, got {value}")
@@ -350,9 +352,14 @@ class Chain:
         return np.array([j.viscous for j in self.joints])
 
     @cached_property
-    def coulomb(self) -> FloatArray:
-        """F_s diagonal, shape (n,)."""
-        return np.array([j.coulomb for j in self.joints])
+    def coulomb_positive(self) -> FloatArray:
+        """F_s+ diagonal (qd > 0), shape (n,)."""
+        return np.array([j.coulomb_positive for j in self.joints])
+
+    @property
+    def coulomb_negative(self) -> FloatArray:
+        """F_s- diagonal (magnitudes for qd < 0), shape (n,)."""
+        return np.array([j.coulomb_negative for j in self.joints])
 
     @cached_property
     def local_axes(self) -> tuple[FloatArray, FloatArray]:

@@ -140,8 +140,12 @@ def potential_energy(chain: Chain, q: FloatArray) -> float:
 
 
 def friction(chain: Chain, qd: FloatArray) -> FloatArray:
-    """tau_f = F_v qd + F_s sgn(qd), with sgn(0) = 0 [N m or N]."""
-    return chain.viscous * qd + chain.coulomb * np.sign(qd)
+    """tau_f = F_v qd + F_s+ (qd > 0), F_v qd - F_s- (qd < 0), 0 at qd = 0
+    [N m or N]; the book's F_v qd + F_s sgn(qd) when F_s+ = F_s- = F_s."""
+    coulomb = np.where(
+        qd > 0.0, chain.coulomb_positive, np.where(qd < 0.0, -chain.coulomb_negative, 0.0)
+    )
+    return chain.viscous * qd + coulomb
 
 
 def rnea(
@@ -170,7 +174,7 @@ def rnea(
         mu_i = -f_i x (p_Ci - p_{i-1}) + mu_{i+1} + f_{i+1} x (p_Ci - p_i)
                + Ī_i omega_dot_i + omega_i x (Ī_i omega_i),   Ī_i = R_i I_i R_i^T
         tau_i = mu_i^T z_{i-1} (revolute) or f_i^T z_{i-1} (prismatic)
-                + k_r^2 I_m qdd_i + F_v qd_i + F_s sgn(qd_i).
+                + k_r^2 I_m qdd_i + tau_f,i (see :func:`friction`).
     mu_i is the moment about p_{i-1} exerted by link i-1 on link i; h_e = [f_e; mu_e] is the
     force and moment the end effector exerts on the environment.
 

@@ -10,7 +10,8 @@ __all__ = ["chain_from_dh"]
 
 def chain_from_dh(table: DHTable) -> Chain:
     """The chain of a DH table: frames by the DH product, link i's mass properties in DH
-    frame i, motor armature k_r^2 I_m, friction F_v and F_s, T_b^0, T_n^e and g_0 of the table.
+    frame i, motor armature k_r^2 I_m, friction F_v, F_s+ and F_s-, T_b^0, T_n^e and g_0 of the
+    table.
     """
     joints = []
     for row in table.rows:
@@ -36,7 +37,8 @@ def chain_from_dh(table: DHTable) -> Chain:
                 link=link,
                 armature=row.motor.armature if row.motor is not None else 0.0,
                 viscous=row.friction.viscous if row.friction is not None else 0.0,
-                coulomb=row.friction.coulomb if row.friction is not None else 0.0,
+                coulomb_positive=row.friction.coulomb_positive if row.friction else 0.0,
+                coulomb_negative=row.friction.coulomb_negative if row.friction else 0.0,
             )
         )
     return Chain(

@@ -8,7 +8,8 @@
 * Inertials: ``<origin xyz rpy>`` with URDF's R = Rz(yaw) Ry(pitch) Rx(roll); the tensor is
   rotated into frame i (R I R^T) and the masses of folded links are combined with the
   parallel-axis theorem.
-* ``<dynamics damping friction>``: F_v and F_s.
+* ``<dynamics damping friction>``: F_v and F_s (F_s+ = F_s- = F_s unless the extension's
+  ``<friction joint coulomb_positive coulomb_negative>`` gives them).
 * pinmodel's ``<pinmodel>`` element, read here with :mod:`xml.etree.ElementTree`:
   ``<gravity xyz>`` (default [0, 0, -9.81] m/s^2), ``<motor joint armature>`` (or
   ``rotor_inertia`` and ``gear_ratio``, armature = gear_ratio^2 rotor_inertia), and
@@ -58,6 +59,7 @@ _KINDS: dict[str, JointKind] = {
 class _Extension:
     gravity: FloatArray = field(default_factory=lambda: np.array(DEFAULT_GRAVITY))
     armature: dict[str, float] = field(default_factory=dict)
+    coulomb: dict[str, tuple[float, float]] = field(default_factory=dict)
     ee: str | None = None
 
 
@@ -104,6 +106,14 @@ def _read_extension(text: str, path: str) -> _Extension:
         if armature < 0.0:
             raise URDFError(f"{where}: motor of joint {joint!r}: armature {armature} < 0")
         ext.armature[joint] = armature
+    for entry in element.findall("friction"):
+        joint = entry.get("joint")
+        if not joint:
+            raise URDFError(f"{where}: <friction> without a joint attribute")
+        sides = (_float(entry, "coulomb_positive", where), _float(entry, "coulomb_negative", where))
+        if min(sides) < 0.0:
+            raise URDFError(f"{where}: friction of joint {joint!r}: {sides} has a value < 0")
+        ext.coulomb[joint] = sides
     end_effector = element.find("end_effector")
     if end_effector is not None:
         ext.ee = end_effector.get("frame")
@@ -282,7 +292,8 @@ def chain_from_urdf(
                     link=_combine(parts[k]),
                     armature=ext.armature.get(joint.name, 0.0),
                     viscous=float(damping),
-                    coulomb=float(coulomb),
+                    coulomb_positive=ext.coulomb.get(joint.name, (coulomb, coulomb))[0],
+                    coulomb_negative=ext.coulomb.get(joint.name, (coulomb, coulomb))[1],
                 )
             )
         except ModelError as exc:

@@ -116,8 +116,18 @@ class ReferenceChain:
 
     @property
     def F_s(self) -> FloatArray:
-        """Coulomb friction F_s, diagonal (n, n) [N m or N]."""
-        return np.diag(self.chain.coulomb)
+        """Symmetric part of the Coulomb friction, (F_s+ + F_s-)/2, diagonal (n, n) [N m or N]."""
+        return np.diag(0.5 * (self.chain.coulomb_positive + self.chain.coulomb_negative))
+
+    @property
+    def F_s_pos(self) -> FloatArray:
+        """Coulomb friction for qd > 0, F_s+, diagonal (n, n) [N m or N]."""
+        return np.diag(self.chain.coulomb_positive)
+
+    @property
+    def F_s_neg(self) -> FloatArray:
+        """Coulomb friction magnitudes for qd < 0, F_s-, diagonal (n, n) [N m or N]."""
+        return np.diag(self.chain.coulomb_negative)
 
     # -- input handling -------------------------------------------------------------------
     def _inputs(self, **arrays: ArrayLike | None) -> tuple[bool, list[FloatArray | None]]:
@@ -298,7 +308,7 @@ class ReferenceChain:
         return self._vectorized(lambda q: dynamics.gravity_vector(self.chain, q), q=q)
 
     def friction(self, qd: ArrayLike) -> FloatArray:
-        """tau_f = F_v qd + F_s sgn(qd), sgn(0) = 0.
+        """tau_f = F_v qd + F_s+ where qd > 0, F_v qd - F_s- where qd < 0, 0 where qd = 0.
 
         Returns:
             Shape (n,) or (N, n) [N m or N].
@@ -306,7 +316,7 @@ class ReferenceChain:
         return self._map(lambda qd: dynamics.friction(self.chain, qd), qd=qd)
 
     def nonlinear_effects(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-        """The book's n(q, qd) = C(q, qd) qd + F_v qd + F_s sgn(qd) + g(q).
+        """The book's n(q, qd) = C(q, qd) qd + tau_f(qd) + g(q), tau_f of :meth:`friction`.
 
         Returns:
             Shape (n,) or (N, n) [N m or N].
@@ -325,7 +335,7 @@ class ReferenceChain:
     def inverse_dynamics(
         self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, h_e: ArrayLike | None = None
     ) -> FloatArray:
-        """tau = B(q) qdd + C(q, qd) qd + F_v qd + F_s sgn(qd) + g(q) + J^T(q) h_e (book
+        """tau = B(q) qdd + C(q, qd) qd + tau_f(qd) + g(q) + J^T(q) h_e (book
         eq. 7.42, Lagrange form).
 
         Args:

@@ -17,7 +17,10 @@ Layout of the generated URDF (n joints, ``i = 1..n``)::
   M_i Tr(r_{i,C_i}) with the tensor about the centre of mass in the axes of frame i, so no
   tensor is rotated numerically. ``frame<i>`` carries no mass.
 * Friction goes into ``<dynamics damping="F_v" friction="F_s">``; motor data and gravity into
-  the ``<pinmodel>`` extension element (armature k_r^2 I_m).
+  the ``<pinmodel>`` extension element (armature k_r^2 I_m). An asymmetric Coulomb friction
+  writes the mean (F_s+ + F_s-)/2 in ``<dynamics friction>`` (what a tool without the
+  extension sees) and F_s+, F_s- in ``<pinmodel><friction joint coulomb_positive
+  coulomb_negative>``.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from numpy.typing import NDArray
 from pinmodel import spatial
 from pinmodel.dh.table import Convention, DHRow, DHTable
 from pinmodel.urdf.ir import (
+    CoulombData,
     Cylinder,
     Dynamics,
     Inertial,
@@ -121,6 +125,7 @@ def dh_to_urdf(table: DHTable) -> Robot:
     links: list[Link] = [Link(BASE_LINK), Link(frame_name(0))]
     joints: list[Joint] = [Joint("base_to_frame0", "fixed", BASE_LINK, frame_name(0), table.T_base)]
     motors: list[MotorData] = []
+    coulomb: list[CoulombData] = []
     rows = table.rows
     for i, row in enumerate(rows, start=1):
         before, after = _fixed_factors(row, table.convention)
@@ -176,6 +181,10 @@ def dh_to_urdf(table: DHTable) -> Robot:
         links.append(Link(row.name, inertial, tuple(visuals)))
         links.append(Link(frame_name(i)))
         joints.append(Joint(f"{row.name}_to_frame{i}", "fixed", row.name, frame_name(i), M_i))
+        if friction is not None and not friction.is_symmetric:
+            coulomb.append(
+                CoulombData(row.joint_name, friction.coulomb_positive, friction.coulomb_negative)
+            )
         if row.motor is not None:
             motors.append(MotorData(row.joint_name, row.motor.rotor_inertia, row.motor.gear_ratio))
     tool_visual = Visual(Sphere(0.03 * scale), np.eye(4), TOOL_COLOUR.name, "tool")
@@ -193,6 +202,7 @@ def dh_to_urdf(table: DHTable) -> Robot:
         gravity=(float(table.gravity[0]), float(table.gravity[1]), float(table.gravity[2])),
         ee=table.ee,
         motors=tuple(motors),
+        coulomb=tuple(coulomb),
         dh_convention=table.convention.value,
         source=table.source,
     )

@@ -16,6 +16,7 @@ from pinmodel.errors import ModelError
 
 __all__ = [
     "Box",
+    "CoulombData",
     "Cylinder",
     "Dynamics",
     "Geometry",
@@ -183,6 +184,16 @@ class MotorData:
 
 
 @dataclass(frozen=True)
+class CoulombData:
+    """pinmodel extension: asymmetric Coulomb friction of a joint, F_s+ (qd > 0) and F_s- (the
+    magnitude for qd < 0) [N m or N]; the joint's ``<dynamics friction>`` holds their mean."""
+
+    joint: str
+    positive: float
+    negative: float
+
+
+@dataclass(frozen=True)
 class PinmodelExtension:
     """What URDF cannot hold, written in a ``<pinmodel>`` element under ``<robot>``.
 
@@ -190,6 +201,7 @@ class PinmodelExtension:
         gravity: Gravity acceleration in the base frame [m/s^2].
         ee: Name of the end-effector frame.
         motors: Motor data per joint.
+        coulomb: Asymmetric Coulomb friction per joint (joints with a symmetric one are absent).
         dh_convention: The convention of the DH table the file was made from, if any.
         source: Where the numbers come from.
     """
@@ -197,6 +209,7 @@ class PinmodelExtension:
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
     ee: str | None = None
     motors: tuple[MotorData, ...] = ()
+    coulomb: tuple[CoulombData, ...] = ()
     dh_convention: str | None = None
     source: str = ""
 

@@ -20,8 +20,9 @@ The rules, in the order they are checked:
    ``<safety_controller>``, ``<calibration>``, ``<mass value>``, ``<inertia ixx..izz>``,
    geometry sizes, ``<color rgba>`` (4).
 5. Moving joints have a non-zero axis (norm >= 1e-12); revolute and prismatic joints have a
-   ``<limit>`` with ``effort`` and ``velocity`` (both >= 0) and ``lower <= upper``; damping and
-   friction are >= 0; geometry sizes are >= 0; a ``<mimic joint>`` names another, moving joint.
+   ``<limit>`` with ``effort`` and ``velocity`` (both >= 0) and ``lower <= upper``; a
+   ``<dynamics>`` has damping or friction (urdfdom refuses one with neither), both >= 0;
+   geometry sizes are >= 0; a ``<mimic joint>`` names another, moving joint.
 6. Inertials have ``<mass>`` and ``<inertia>``; the mass is >= 0 and the tensor (about the centre
    of mass, in the axes of the inertial origin; a rotation does not change physicality) passes
    :func:`pinmodel.inertia.check_inertia`: symmetric positive semi-definite and the triangle
@@ -30,7 +31,10 @@ The rules, in the order they are checked:
    ``<end_effector frame>`` naming a link or joint, ``<motor>`` entries naming distinct existing
    moving joints with ``rotor_inertia >= 0``, ``armature >= 0``, ``gear_ratio`` finite and
    non-zero (a negative ratio only reverses the motor, as in a DH table), and, when all three
-   are given, ``armature = gear_ratio^2 rotor_inertia``.
+   are given, ``armature = gear_ratio^2 rotor_inertia``; ``<friction joint coulomb_positive
+   coulomb_negative>`` entries (asymmetric Coulomb friction: F_s+ for qd > 0, F_s- the magnitude
+   for qd < 0) naming distinct existing moving joints, both values given and >= 0, and, when the
+   joint has ``<dynamics friction>``, that value equal to their mean (plain URDF is symmetric).
 8. Every moving joint moves some mass: its child link's subtree has mass > 0, or the joint has an
    armature > 0 in the extension. Otherwise a column of B(q) is zero and B is singular.
    A URDF with no mass at all is a kinematic model (the book's kinematics-only tables): this
@@ -110,6 +114,8 @@ class UrdfSummary:
         ee: End-effector frame from ``<pinmodel><end_effector frame>``, or None.
         armature: Armature per joint from the extension (joints without one are absent)
             [kg m^2 or kg].
+        coulomb: Asymmetric Coulomb friction (F_s+, F_s-) per joint from the extension's
+            ``<friction>`` (joints without one are absent) [N m or N].
         is_serial: The moving joints form one chain (each is an ancestor of the next).
         total_mass: Sum of the link masses [kg]; 0 for a kinematic model.
     """
@@ -122,6 +128,7 @@ class UrdfSummary:
     gravity: tuple[float, float, float]
     ee: str | None
     armature: Mapping[str, float] = field(hash=False)
+    coulomb: Mapping[str, tuple[float, float]] = field(hash=False)
     is_serial: bool
     total_mass: float
 
@@ -429,6 +436,11 @@ def _check_joint_numbers(joint: _Joint, ck: _Checker) -> None:
             ck.number(limit, attr, where, default=0.0, minimum=0.0)
     dynamics = element.find("dynamics")
     if dynamics is not None:
+        if dynamics.get("damping") is None and dynamics.get("friction") is None:
+            # urdfdom refuses the whole file for it ("no damping and no friction")
+            raise ck.error(
+                f"{where} <dynamics>", "expected a damping or a friction attribute, got neither"
+            )
         for attr in ("damping", "friction"):
             ck.number(dynamics, attr, where, default=0.0, minimum=0.0)
     mimic = element.find("mimic")
@@ -466,6 +478,7 @@ class _Extension:
     gravity: tuple[float, float, float] = DEFAULT_GRAVITY
     ee: str | None = None
     armature: dict[str, float] = field(default_factory=dict)
+    coulomb: dict[str, tuple[float, float]] = field(default_factory=dict)
 
 
 def _read_extension(
@@ -520,6 +533,39 @@ def _read_extension(
                 f"armature {armature!r} != gear_ratio^2 * rotor_inertia = {reflected!r}",
             )
         ext.armature[name] = armature
+    for k, entry in enumerate(element.findall("friction")):
+        name = entry.get("joint")
+        if not name:
+            raise ck.error(f"<pinmodel> <friction> #{k + 1}", "no joint attribute")
+        where = f"<pinmodel> friction of joint {name!r}"
+        joint = joints.get(name)
+        if joint is None:
+            raise ck.error(where, f"no joint named {name!r}")
+        if joint.type not in MOVING_JOINT_TYPES:
+            raise ck.error(where, f"joint {name!r} is {joint.type}, expected a moving joint")
+        if name in ext.coulomb:
+            raise ck.error(where, "a second <friction> for the same joint")
+        for attr in ("coulomb_positive", "coulomb_negative"):
+            if entry.get(attr) is None:
+                raise ck.error(
+                    f"{where} <friction>",
+                    f"no {attr} attribute (expected both coulomb_positive, for qd > 0, and "
+                    "coulomb_negative, the magnitude for qd < 0, each >= 0 [N m or N])",
+                )
+        positive = ck.number(entry, "coulomb_positive", where, minimum=0.0)
+        negative = ck.number(entry, "coulomb_negative", where, minimum=0.0)
+        dynamics = joint.element.find("dynamics")
+        if dynamics is not None and dynamics.get("friction") is not None:
+            plain = ck.number(dynamics, "friction", f"joint {name!r}")
+            mean = 0.5 * (positive + negative)
+            if not math.isclose(plain, mean, rel_tol=_ARMATURE_RTOL, abs_tol=1e-300):
+                raise ck.error(
+                    f"joint {name!r} <dynamics friction>",
+                    f"{plain!r} != {mean!r}, the mean of the extension's coulomb_positive "
+                    f"{positive!r} and coulomb_negative {negative!r} (a plain-URDF tool reads "
+                    "the symmetric value; it must be their mean)",
+                )
+        ext.coulomb[name] = (positive, negative)
     return ext
 
 
@@ -651,6 +697,7 @@ def _validate(doc: UrdfDocument, require_dynamics: bool) -> UrdfSummary:
         gravity=ext.gravity,
         ee=ext.ee,
         armature=MappingProxyType(dict(ext.armature)),
+        coulomb=MappingProxyType(dict(ext.coulomb)),
         is_serial=_is_serial(moving, parent_joint),
         total_mass=total_mass,
     )

@@ -150,13 +150,23 @@ def to_element(robot: Robot) -> ET.Element:
                 gear_ratio=_num(motor.gear_ratio),
                 armature=_num(motor.armature),
             )
+        for coulomb in ext.coulomb:
+            ET.SubElement(
+                element,
+                "friction",
+                joint=coulomb.joint,
+                coulomb_positive=_num(coulomb.positive),
+                coulomb_negative=_num(coulomb.negative),
+            )
     return root
 
 
 _HEADER = (
     "<!-- Written by pinmodel. The <pinmodel> element holds what URDF cannot: gravity, the\n"
-    "     end-effector frame, and motor data (armature = gear_ratio^2 * rotor_inertia [kg m^2]).\n"
-    "     Other URDF tools ignore it. -->\n"
+    "     end-effector frame, motor data (armature = gear_ratio^2 * rotor_inertia [kg m^2]) and\n"
+    "     asymmetric Coulomb friction (<friction coulomb_positive> for qd > 0,\n"
+    "     <friction coulomb_negative> the magnitude for qd < 0; <dynamics friction> holds their\n"
+    "     mean). Other URDF tools ignore it. -->\n"
 )
 
 
