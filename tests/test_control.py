@@ -140,8 +140,8 @@ def test_pd_gravity_regulation_converges(puma: Robot) -> None:
     for k in range(4000):
         qd = qd + dt * puma.forward_dynamics(q, qd, ctrl(k * dt, q, qd, q_d, zero, zero))
         q = q + dt * qd
-    # Coulomb friction (F_s up to 26 N m) can stop a joint short: |e| <= F_s / Kp.
-    assert np.all(np.abs(q_d - q) <= puma.F_s / 200.0 + 1e-6)
+    # Coulomb friction (up to 27 N m) can stop a joint short: |e| <= max(F_s+, F_s-) / Kp.
+    assert np.all(np.abs(q_d - q) <= np.maximum(puma.F_s_pos, puma.F_s_neg) / 200.0 + 1e-6)
 
 
 # -- PID ---------------------------------------------------------------------------------------

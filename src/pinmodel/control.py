@@ -815,7 +815,13 @@ def with_payload(
     model.inertias[joint] = model.inertias[joint] + pin.Inertia(m, lever, np.zeros((3, 3)))
     where = robot.ee if frame is None else frame
     source = f"{robot.source or robot.name} with a {m:g} kg payload at {where}"
-    return Robot(model, ee=robot.ee, gravity=robot.gravity, source=source)
+    return Robot(
+        model,
+        ee=robot.ee,
+        gravity=robot.gravity,
+        source=source,
+        coulomb=(robot.F_s_pos, robot.F_s_neg),
+    )
 
 
 # -- sensors ------------------------------------------------------------------------------------
