@@ -24,6 +24,8 @@ evaluations of the same mechanics differ by rounding only.
 from __future__ import annotations
 
 import math
+import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -230,3 +232,95 @@ def test_the_fix_is_needed_and_minimal() -> None:
     assert shifted != original
     with pytest.raises(DHFileError, match=r"link 3\.inertial\.inertia: .*triangle inequality"):
         loads_dh(shifted, path="puma.toml")
+
+
+def test_published_tensors_load_with_the_opt_in_and_give_the_same_dynamics() -> None:
+    from pinmodel.errors import NonPhysicalInertiaWarning
+    from pinmodel.library import resolve_dh
+
+    original = resolve_dh("puma560").read_text(encoding="utf-8")
+    published = original.replace(
+        "inertia = { xx = 0.06975, yy = 0.086, zz = 0.01625 }",
+        "inertia = { xx = 0.066, yy = 0.086, zz = 0.0125 }",
+    ).replace(
+        "inertia = { xx = 0.173125, yy = 0.34625, zz = 0.173125 }",
+        "inertia = { xx = 0.0, yy = 0.35, zz = 0.0 }",
+    )
+    with pytest.raises(DHFileError, match="triangle inequality"):
+        loads_dh(published, path="published.toml")
+    with pytest.warns(NonPhysicalInertiaWarning) as record:
+        table = loads_dh(published, path="published.toml", allow_nonphysical=True)
+    messages = [str(w.message) for w in record]
+    assert any("link 1.inertial.inertia" in m for m in messages), messages
+    assert any("link 3.inertial.inertia" in m for m in messages), messages
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NonPhysicalInertiaWarning)
+        raw = Robot.from_dh(table, allow_nonphysical=True)
+    fixed = Robot.from_dh("puma560")
+    for q, qd, qdd in _states(fixed, 6):
+        assert_close(raw.B(q), fixed.B(q), TOL, TOL, what="B")
+        assert_close(raw.inverse_dynamics(q, qd, qdd), fixed.inverse_dynamics(q, qd, qdd),
+                     TOL, TOL, what="RNEA")  # fmt: skip
+
+
+NONPHYSICAL_URDF = """<robot name="published">
+  <link name="base"/>
+  <link name="arm"><inertial><mass value="2"/><origin xyz="0.3 0 0"/>
+    <inertia ixx="0.066" ixy="0" ixz="0" iyy="0.086" iyz="0" izz="0.0125"/></inertial></link>
+  <link name="hand"><inertial><mass value="1"/><origin xyz="0.1 0 0"/>
+    <inertia ixx="-0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="wrist" type="revolute"><parent link="arm"/><child link="hand"/>
+    <origin xyz="0.6 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"""
+
+
+def test_urdf_opt_in_names_each_link_and_condition(tmp_path: Path) -> None:
+    from pinmodel.errors import NonPhysicalInertiaWarning, URDFError
+
+    path = tmp_path / "published.urdf"
+    path.write_text(NONPHYSICAL_URDF, encoding="utf-8")
+    with pytest.raises(URDFError, match=r"link 'arm' <inertial> <inertia>: .*triangle.*"
+                       r"allow_nonphysical=True"):  # fmt: skip
+        Robot.from_urdf(path)
+    with pytest.warns(NonPhysicalInertiaWarning) as record:
+        robot = Robot.from_urdf(path, allow_nonphysical=True)
+    messages = [str(w.message) for w in record]
+    assert len(messages) == 2, messages
+    assert f"{path}: link 'arm' <inertial> <inertia>" in messages[0]
+    assert (
+        "triangle inequality: principal moment 0.086 > sum of the other two 0.0785" in (messages[0])
+    )
+    assert "link 'hand'" in messages[1]
+    assert "not positive semi-definite" in messages[1]
+    assert "triangle inequality" in messages[1]  # -0.01, 0.02, 0.02: both conditions named
+    assert robot.n == 2
+
+
+def test_cli_opt_in(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from pinmodel.cli import main
+    from pinmodel.library import resolve_dh
+
+    published = (
+        resolve_dh("puma560")
+        .read_text(encoding="utf-8")
+        .replace(
+            "inertia = { xx = 0.06975, yy = 0.086, zz = 0.01625 }",
+            "inertia = { xx = 0.066, yy = 0.086, zz = 0.0125 }",
+        )
+    )
+    path = tmp_path / "published.toml"
+    path.write_text(published, encoding="utf-8")
+    assert main(["check", str(path), "--samples", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "link 3.inertial.inertia" in err
+    assert "--allow-nonphysical" in err
+    assert main(["check", str(path), "--samples", "3", "--allow-nonphysical"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("pinmodel: warning:") == 1, err
+    assert f"{path}: link 3.inertial.inertia: non-physical inertia loaded as asked" in err
+    for command in (["info"], ["dh2urdf", "-o", str(tmp_path / "p.urdf")]):
+        assert main([*command, str(path), "--allow-nonphysical"]) == 0
+        assert "link 3.inertial.inertia" in capsys.readouterr().err

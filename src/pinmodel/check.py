@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -20,7 +21,7 @@ from numpy.typing import NDArray
 
 from pinmodel import spatial
 from pinmodel._inputs import rng as _rng
-from pinmodel.errors import InputError, ModelError, SingularityError
+from pinmodel.errors import InputError, ModelError, NonPhysicalInertiaWarning, SingularityError
 
 __all__ = [
     "CHUNK",
@@ -124,7 +125,7 @@ class CheckReport:
         return "\n".join(lines)
 
 
-def load_pair(robot: Any) -> tuple[Any, Any]:
+def load_pair(robot: Any, *, allow_nonphysical: bool = False) -> tuple[Any, Any]:
     """The facade and the reference for a robot name (:func:`pinmodel.library.resolve_robot`:
     a DH table, a URDF file, ``example:NAME``) or an already resolved
     :class:`~pinmodel.library.RobotSpec`.
@@ -132,14 +133,19 @@ def load_pair(robot: Any) -> tuple[Any, Any]:
     The reference handles serial chains: the moving joints of a URDF tree that are not on the
     path from the base to the end effector (a gripper's jaw) are held at 0 (or at the nearest
     joint limit) in both models, and listed in ``facade.locked``. Both models read the same
-    validated URDF document.
+    validated URDF document. ``allow_nonphysical`` as in :func:`pinmodel.library.resolve_robot`
+    (a resolved spec carries its own).
     """
     from pinmodel.library import RobotSpec, resolve_robot
     from pinmodel.reference import ReferenceChain
     from pinmodel.robot import Robot
     from pinmodel.urdf.validate import UrdfDocument
 
-    spec = robot if isinstance(robot, RobotSpec) else resolve_robot(robot)
+    spec = (
+        robot
+        if isinstance(robot, RobotSpec)
+        else resolve_robot(robot, allow_nonphysical=allow_nonphysical)
+    )
     facade = Robot.from_spec(spec)
     if spec.kind == "dh":
         return facade, ReferenceChain.from_dh(spec.table)
@@ -147,7 +153,14 @@ def load_pair(robot: Any) -> tuple[Any, Any]:
     doc = UrdfDocument(facade.urdf, facade.source, facade.urdf_path)
     off_path = _off_path_joints(facade)
     if off_path:
-        facade = Robot.from_document(doc, ee=facade.ee, locked={**facade.locked, **off_path})
+        with warnings.catch_warnings():  # warned when the facade was first loaded
+            warnings.simplefilter("ignore", NonPhysicalInertiaWarning)
+            facade = Robot.from_document(
+                doc,
+                ee=facade.ee,
+                locked={**facade.locked, **off_path},
+                allow_nonphysical=spec.allow_nonphysical,
+            )
     return facade, ReferenceChain.from_urdf(doc, ee=facade.ee, locked=facade.locked)
 
 

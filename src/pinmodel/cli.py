@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -24,7 +25,7 @@ import numpy as np
 
 from pinmodel import __version__
 from pinmodel.control import DEFAULT_GAIN_RULE
-from pinmodel.errors import PinmodelError
+from pinmodel.errors import PinmodelError, PinmodelWarning
 
 __all__ = ["EXIT_CODES", "main"]
 
@@ -241,7 +242,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
     from pinmodel.library import resolve_robot
     from pinmodel.robot import Robot
 
-    spec = resolve_robot(args.robot)
+    spec = resolve_robot(args.robot, allow_nonphysical=args.allow_nonphysical)
     if spec.kind == "delta":
         print(_info_delta(spec.delta))
         return 0
@@ -261,7 +262,7 @@ def _cmd_dh2urdf(args: argparse.Namespace) -> int:
     from pinmodel.urdf.verify import dh_urdf_kinematics_error
 
     out = check_output(args.output, args.force) if args.output not in (None, "-") else None
-    table = load_dh(args.table)
+    table = load_dh(args.table, allow_nonphysical=args.allow_nonphysical)
     text = urdf_to_string(dh_to_urdf(table))
     error = None if args.no_verify else dh_urdf_kinematics_error(table, text)
     if out is None:
@@ -307,7 +308,13 @@ def _cmd_urdf2dh(args: argparse.Namespace) -> int:
     from pinmodel.robot import Robot
 
     out = check_output(args.output, args.force) if args.output not in (None, "-") else None
-    result = convert(args.robot, args.convention, ee=args.ee, locked=_parse_locks(args.lock))
+    result = convert(
+        args.robot,
+        args.convention,
+        ee=args.ee,
+        locked=_parse_locks(args.lock),
+        allow_nonphysical=args.allow_nonphysical,
+    )
     table = result.table
     comments = [
         f"{table.name}: {table.convention.value} DH table written by pinmodel urdf2dh from",
@@ -326,7 +333,7 @@ def _cmd_urdf2dh(args: argparse.Namespace) -> int:
         import numpy as np
 
         urdf_robot = result.robot
-        dh_robot = Robot.from_dh(table)
+        dh_robot = Robot.from_dh(table, allow_nonphysical=args.allow_nonphysical)
         Q = urdf_robot.random_q(20, np.random.default_rng(0))
         error = max(
             float(np.abs(urdf_robot.fk(Q) - dh_robot.fk(Q)).max()),
@@ -347,7 +354,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from pinmodel.check import cross_validate, load_pair
     from pinmodel.library import resolve_robot
 
-    spec = resolve_robot(args.robot)
+    spec = resolve_robot(args.robot, allow_nonphysical=args.allow_nonphysical)
     if spec.kind == "delta":
         from pinmodel.delta.check import check_delta
 
@@ -448,7 +455,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from pinmodel.library import resolve_robot
     from pinmodel.robot import Robot
 
-    spec = resolve_robot(args.robot)
+    spec = resolve_robot(args.robot, allow_nonphysical=args.allow_nonphysical)
     robot: Any = spec.delta if spec.kind == "delta" else Robot.from_spec(spec)
     closed = spec.kind == "delta"
     n = robot.n
@@ -570,6 +577,34 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return run_view(args, _vector)
 
 
+def _add_allow_nonphysical(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--allow-nonphysical",
+        action="store_true",
+        help="load link inertias that are not positive semi-definite or break the triangle "
+        "inequality (published data as published), with a warning naming each; refused "
+        "by default",
+    )
+
+
+_PYTHON_SHOWWARNING = warnings.showwarning
+
+
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: Any = None,
+    line: str | None = None,
+) -> None:
+    """pinmodel's own warnings as one line on stderr, the others as Python shows them."""
+    if issubclass(category, PinmodelWarning):
+        print(f"pinmodel: warning: {message}", file=sys.stderr)
+    else:  # pragma: no cover - another library's warning
+        _PYTHON_SHOWWARNING(message, category, filename, lineno, file, line)
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with the command's one-line errors: ``pinmodel CMD: error: ...`` and exit 2
     (``--help`` for the usage)."""
@@ -599,6 +634,7 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="skip loading the URDF in Pinocchio to compare its kinematics with the table",
     )
+    _add_allow_nonphysical(p)
     p.set_defaults(func=_cmd_dh2urdf)
 
     p = sub.add_parser("urdf2dh", help="convert the serial chain of a URDF to a DH table")
@@ -618,6 +654,7 @@ def _parser() -> argparse.ArgumentParser:
         "--no-verify", action="store_true",
         help="skip comparing the table's T_b^e and J with the URDF's",
     )  # fmt: skip
+    _add_allow_nonphysical(p)
     p.set_defaults(func=_cmd_urdf2dh)
 
     p = sub.add_parser(
@@ -638,6 +675,7 @@ def _parser() -> argparse.ArgumentParser:
         help="random configurations, streamed in chunks (memory stays flat; default 100)",
     )
     p.add_argument("--seed", type=_non_negative_int, default=0, help="random seed >= 0 (default 0)")
+    _add_allow_nonphysical(p)
     p.set_defaults(func=_cmd_check)
 
     p = sub.add_parser(
@@ -738,6 +776,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help="result file (.npz)")
     p.add_argument("--plot", help="torque and error plot (.png, .pdf, .svg)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    _add_allow_nonphysical(p)
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser(
@@ -776,10 +815,12 @@ def _parser() -> argparse.ArgumentParser:
         type=float,
         help="serve this many seconds, then exit (default: until Ctrl-C)",
     )
+    _add_allow_nonphysical(p)
     p.set_defaults(func=_cmd_view)
 
     p = sub.add_parser("info", help="print joints, DH rows, masses and limits of a robot")
     p.add_argument("robot", help=ROBOT_NAMES_HELP)
+    _add_allow_nonphysical(p)
     p.set_defaults(func=_cmd_info)
     return parser
 
@@ -816,7 +857,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # --help, --version, or a bad option: already printed
         return exc.code if isinstance(exc.code, int) else EXIT_ERROR
     try:
-        return int(args.func(args))
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return int(args.func(args))
     except PinmodelError as exc:
         print(f"pinmodel {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_ERROR

@@ -13,9 +13,11 @@ __all__ = [
     "FileExistsPinmodelError",
     "InputError",
     "ModelError",
+    "NonPhysicalInertiaWarning",
     "NotFoundError",
     "OutputError",
     "PinmodelError",
+    "PinmodelWarning",
     "SingularityError",
     "URDFError",
 ]
@@ -69,3 +71,13 @@ class OutputError(PinmodelError, OSError):
 
 class SingularityError(PinmodelError, ArithmeticError):
     """A quantity is undefined at this configuration (a representation singularity)."""
+
+
+class PinmodelWarning(UserWarning):
+    """Root of the warnings pinmodel issues on purpose."""
+
+
+class NonPhysicalInertiaWarning(PinmodelWarning):
+    """A non-physical inertia was loaded because the caller asked for it
+    (``allow_nonphysical=True``, ``--allow-nonphysical``); the message names where it is and
+    each physical condition it violates."""

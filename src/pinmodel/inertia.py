@@ -9,12 +9,13 @@ I_1 <= I_2 + I_3 (and permutations), which hold for every real mass distribution
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pinmodel.errors import ModelError
+from pinmodel.errors import ModelError, NonPhysicalInertiaWarning
 
 __all__ = [
     "MAX_MASS",
@@ -23,6 +24,7 @@ __all__ = [
     "check_inertia",
     "inertia_about_com",
     "inertia_about_point",
+    "nonphysical_conditions",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -57,13 +59,48 @@ def inertia_about_com(inertia_origin: ArrayLike, mass: float, com: ArrayLike) ->
     return np.asarray(inertia_origin, dtype=np.float64) - _point_mass_tensor(mass, r)
 
 
-def check_inertia(mass: float, inertia_com: ArrayLike, where: str = "") -> FloatArray:
+def nonphysical_conditions(inertia: FloatArray) -> list[str]:
+    """The physical conditions a symmetric 3x3 inertia about the centre of mass violates, each
+    as a sentence (empty for a physical tensor): positive semi-definite, and the triangle
+    inequalities I_k <= I_i + I_j of its principal moments."""
+    scale = max(float(np.abs(inertia).max()), 1e-300)
+    moments = np.linalg.eigvalsh(inertia)
+    out = []
+    if moments[0] < -_PHYSICAL_RTOL * scale:
+        out.append(
+            f"inertia about the centre of mass is not positive semi-definite "
+            f"(principal moments {moments.tolist()} kg m^2)"
+        )
+    total = float(moments.sum())
+    for k in range(3):
+        if moments[k] > total - moments[k] + _PHYSICAL_RTOL * scale:
+            out.append(
+                f"inertia violates the triangle inequality: principal moment "
+                f"{moments[k]:.6g} > sum of the other two {total - moments[k]:.6g} kg m^2 "
+                "(no mass distribution has these moments)"
+            )
+    return out
+
+
+def check_inertia(
+    mass: float, inertia_com: ArrayLike, where: str = "", *, allow_nonphysical: bool = False
+) -> FloatArray:
     """Validate mass and inertia about the centre of mass; return the tensor as float64 (3, 3).
+
+    Args:
+        mass: m [kg].
+        inertia_com: Inertia about the centre of mass (3, 3) [kg m^2].
+        where: Prefix of messages (file, row, field).
+        allow_nonphysical: Accept a tensor that is not positive semi-definite or violates the
+            triangle inequalities (published data sometimes is), with a
+            :class:`~pinmodel.errors.NonPhysicalInertiaWarning` naming ``where`` and each
+            violated condition. The other checks still raise.
 
     Raises:
         ModelError: negative, non-finite or unphysically large mass (> MAX_MASS = 1e9 kg);
             tensor not 3x3, not finite, larger than MAX_MOMENT = 1e12 kg m^2, not symmetric,
-            not positive semi-definite, or violating the triangle inequalities.
+            or (unless ``allow_nonphysical``) not positive semi-definite or violating the
+            triangle inequalities.
     """
     at = f"{where}: " if where else ""
     if not math.isfinite(mass) or mass < 0.0:
@@ -86,20 +123,18 @@ def check_inertia(mass: float, inertia_com: ArrayLike, where: str = "") -> Float
     scale = max(float(np.abs(inertia).max()), 1e-300)
     if np.abs(inertia - inertia.T).max() > _PHYSICAL_RTOL * scale:
         raise ModelError(f"{at}inertia is not symmetric: {inertia.tolist()}")
-    moments = np.linalg.eigvalsh(inertia)
-    if moments[0] < -_PHYSICAL_RTOL * scale:
+    violated = nonphysical_conditions(inertia)
+    if violated and not allow_nonphysical:
         raise ModelError(
-            f"{at}inertia about the centre of mass is not positive semi-definite "
-            f"(principal moments {moments.tolist()} kg m^2)"
+            f"{at}{violated[0]}; to load published data as it is, pass allow_nonphysical=True "
+            "(--allow-nonphysical)"
         )
-    total = float(moments.sum())
-    for k in range(3):
-        if moments[k] > total - moments[k] + _PHYSICAL_RTOL * scale:
-            raise ModelError(
-                f"{at}inertia violates the triangle inequality: principal moment "
-                f"{moments[k]:.6g} > sum of the other two {total - moments[k]:.6g} kg m^2 "
-                "(no mass distribution has these moments)"
-            )
+    if violated:
+        warnings.warn(
+            f"{at}non-physical inertia loaded as asked (allow_nonphysical): " + "; ".join(violated),
+            NonPhysicalInertiaWarning,
+            stacklevel=3,
+        )
     return inertia
 
 
@@ -111,17 +146,22 @@ class MassProperties:
         mass: m [kg].
         com: Centre of mass r_C in the frame, shape (3,) [m].
         inertia: Inertia tensor about the centre of mass, axes of the frame, (3, 3) [kg m^2].
+        allow_nonphysical: Accept (with a warning) a tensor that is not positive semi-definite
+            or violates the triangle inequalities; see :func:`check_inertia`.
     """
 
     mass: float
     com: FloatArray = field(default_factory=lambda: np.zeros(3))
     inertia: FloatArray = field(default_factory=lambda: np.zeros((3, 3)))
+    allow_nonphysical: bool = field(default=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         com = np.array(self.com, dtype=np.float64).reshape(-1)
         if com.shape != (3,) or not np.isfinite(com).all():
             raise ModelError(f"centre of mass must be 3 finite numbers [m], got {self.com!r}")
-        inertia = check_inertia(float(self.mass), self.inertia)
+        inertia = check_inertia(
+            float(self.mass), self.inertia, allow_nonphysical=bool(self.allow_nonphysical)
+        )
         r = math.hypot(*com.tolist())  # |r_C| [m], without the overflow warning of com @ com
         if not math.isfinite(float(self.mass) * r * r):
             raise ModelError(f"centre of mass {com.tolist()} m is too far out: m |r_C|^2 overflows")

@@ -198,6 +198,8 @@ class RobotSpec:
         ee: The default end-effector frame, when the source names one.
         locked: Joints held at a value (an example arm's gripper).
         package_root: Where ``package://`` meshes of an example arm live.
+        allow_nonphysical: Load non-physical inertias with a warning (see
+            :meth:`pinmodel.robot.Robot.from_urdf`).
     """
 
     kind: str
@@ -207,13 +209,16 @@ class RobotSpec:
     locked: dict[str, float] = field(default_factory=dict)
     package_root: Path | None = None
     delta: Any = None
+    allow_nonphysical: bool = False
 
 
-def resolve_robot(name: str | Path) -> RobotSpec:
+def resolve_robot(name: str | Path, *, allow_nonphysical: bool = False) -> RobotSpec:
     """A robot name as every ``pinmodel`` command reads it: a ``.urdf`` file; ``example:NAME``
     (or a plain example-robot-data name that no library DH table has: ``ur5`` is the DH table,
     ``example:ur5`` the URDF); a Delta (library name, or a ``.toml`` file with a ``[delta]``
-    table); else a DH table (library name or ``.toml`` file).
+    table); else a DH table (library name or ``.toml`` file). ``allow_nonphysical``: load
+    non-physical inertias with a warning naming each (a DH table now, a URDF when the spec is
+    loaded); refused by default.
 
     Raises:
         NotFoundError: no such file, example or table (the message lists the names).
@@ -226,14 +231,21 @@ def resolve_robot(name: str | Path) -> RobotSpec:
     if path.suffix.lower() == ".urdf":
         if not path.is_file():
             raise NotFoundError(f"{path}: no such URDF file")
-        return RobotSpec("urdf", urdf=path)
+        return RobotSpec("urdf", urdf=path, allow_nonphysical=allow_nonphysical)
     example = text.removeprefix("example:")
     if text.startswith("example:") or (
         example in EXAMPLE_ROBOTS and not path.exists() and example not in dh_names()
     ):
         urdf, root, ee = example_robot(example)
         locked = dict.fromkeys(EXAMPLE_ROBOTS[example].locked, 0.0)
-        return RobotSpec("example", urdf=urdf, ee=ee, locked=locked, package_root=root)
+        return RobotSpec(
+            "example",
+            urdf=urdf,
+            ee=ee,
+            locked=locked,
+            package_root=root,
+            allow_nonphysical=allow_nonphysical,
+        )
     if (path.is_file() and _is_delta_file(path)) or (
         not path.exists() and "/" not in text and text in delta_names()
     ):
@@ -241,7 +253,11 @@ def resolve_robot(name: str | Path) -> RobotSpec:
 
         return RobotSpec("delta", delta=Delta.load(text))
     if path.exists() or text in dh_names():
-        return RobotSpec("dh", table=load_dh(text))
+        return RobotSpec(
+            "dh",
+            table=load_dh(text, allow_nonphysical=allow_nonphysical),
+            allow_nonphysical=allow_nonphysical,
+        )
     raise NotFoundError(
         f"no robot named {text!r}: not a file, and not a library robot. {ROBOT_NAMES_HELP} "
         f"DH tables: {', '.join(dh_names())}; Deltas: {', '.join(delta_names())}; "

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -39,7 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinmodel._inputs import as_array, flag, rng
 from pinmodel.analytical import REPRESENTATIONS, T_inverse
-from pinmodel.errors import InputError, ModelError, NotFoundError
+from pinmodel.errors import InputError, ModelError, NonPhysicalInertiaWarning, NotFoundError
 
 __all__ = ["Robot"]
 
@@ -360,6 +361,7 @@ class Robot:
         ee: str | None = None,
         gravity: ArrayLike | None = None,
         locked: Mapping[str, float] | None = None,
+        allow_nonphysical: bool = False,
     ) -> Robot:
         """Load a URDF file, validated before Pinocchio sees it (for URDF text, see
         :meth:`from_urdf_string`).
@@ -373,6 +375,10 @@ class Robot:
             locked: Joints held at a value [rad or m] and removed from q (for instance a
                 gripper's fingers: ``{"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}``),
                 through Pinocchio's ``buildReducedModel``.
+            allow_nonphysical: Load link inertias that are not positive semi-definite or
+                violate the triangle inequalities (published data as published), with a
+                :class:`~pinmodel.errors.NonPhysicalInertiaWarning` naming each; refused by
+                default. B(q) must still be positive definite.
 
         Raises:
             InputError: ``path`` is URDF text (use :meth:`from_urdf_string`).
@@ -382,7 +388,13 @@ class Robot:
         """
         from pinmodel.urdf.validate import read_urdf
 
-        return cls.from_document(read_urdf(path), ee=ee, gravity=gravity, locked=locked)
+        return cls.from_document(
+            read_urdf(path),
+            ee=ee,
+            gravity=gravity,
+            locked=locked,
+            allow_nonphysical=allow_nonphysical,
+        )
 
     @classmethod
     def from_urdf_string(
@@ -393,11 +405,18 @@ class Robot:
         ee: str | None = None,
         gravity: ArrayLike | None = None,
         locked: Mapping[str, float] | None = None,
+        allow_nonphysical: bool = False,
     ) -> Robot:
         """:meth:`from_urdf` of URDF text; ``name`` names it in messages."""
         from pinmodel.urdf.validate import urdf_document
 
-        return cls.from_document(urdf_document(text, name), ee=ee, gravity=gravity, locked=locked)
+        return cls.from_document(
+            urdf_document(text, name),
+            ee=ee,
+            gravity=gravity,
+            locked=locked,
+            allow_nonphysical=allow_nonphysical,
+        )
 
     @classmethod
     def from_document(
@@ -407,12 +426,13 @@ class Robot:
         ee: str | None = None,
         gravity: ArrayLike | None = None,
         locked: Mapping[str, float] | None = None,
+        allow_nonphysical: bool = False,
     ) -> Robot:
         """Load a :class:`~pinmodel.urdf.validate.UrdfDocument` (read once, validated, then
         given to Pinocchio as the same text); the arguments as in :meth:`from_urdf`."""
         from pinmodel.urdf.validate import validate_urdf
 
-        summary = validate_urdf(doc)
+        summary = validate_urdf(doc, allow_nonphysical=allow_nonphysical)
         display = doc.name
         try:
             model = pin.buildModelFromXML(doc.text)
@@ -443,7 +463,12 @@ class Robot:
 
     @classmethod
     def from_dh(
-        cls, table: Any, *, ee: str | None = None, gravity: ArrayLike | None = None
+        cls,
+        table: Any,
+        *,
+        ee: str | None = None,
+        gravity: ArrayLike | None = None,
+        allow_nonphysical: bool = False,
     ) -> Robot:
         """Build from a DH table: a :class:`~pinmodel.dh.DHTable`, a ``.toml`` path or a
         library name (``"puma560"``). DH frame i is the frame ``frame<i>``; the robot keeps
@@ -452,6 +477,9 @@ class Robot:
         Args:
             ee: End-effector frame name; default the table's.
             gravity: g_0 in the base frame [m/s^2]; default the table's.
+            allow_nonphysical: Load a file's non-physical inertias with a warning naming file,
+                row and field (see :func:`pinmodel.dh.loads_dh`), and accept a table holding
+                them.
         """
         import dataclasses
 
@@ -459,14 +487,20 @@ class Robot:
         from pinmodel.urdf import dh_to_urdf, urdf_to_string
         from pinmodel.urdf.validate import urdf_document
 
-        dh = table if isinstance(table, DHTable) else load_dh(table)
+        dh = (
+            table
+            if isinstance(table, DHTable)
+            else load_dh(table, allow_nonphysical=allow_nonphysical)
+        )
         if gravity is not None:
             g = as_array(gravity, 3, "gravity", unit=" [m/s^2]")
             if g.ndim != 1:
                 raise InputError(f"gravity must have shape (3,), got {g.shape}")
             dh = dataclasses.replace(dh, gravity=g)
         doc = urdf_document(urdf_to_string(dh_to_urdf(dh)), f"DH table {dh.name}")
-        robot = cls.from_document(doc, ee=ee or dh.ee)
+        with warnings.catch_warnings():  # the table's loader has named them already
+            warnings.simplefilter("ignore", NonPhysicalInertiaWarning)
+            robot = cls.from_document(doc, ee=ee or dh.ee, allow_nonphysical=allow_nonphysical)
         robot.source = f"DH table {dh.name}"
         robot.dh = dh
         return robot
@@ -492,26 +526,32 @@ class Robot:
         return cls.from_urdf(path, ee=ee or default_ee, gravity=gravity, locked=held or None)
 
     @classmethod
-    def load(cls, name: str | Path) -> Robot:
+    def load(cls, name: str | Path, *, allow_nonphysical: bool = False) -> Robot:
         """A robot by the name every ``pinmodel`` command takes: a ``.urdf`` file,
         ``example:NAME`` (example-robot-data, its gripper locked), or a DH table (library name
-        or ``.toml`` file); see :func:`pinmodel.library.resolve_robot`."""
+        or ``.toml`` file); see :func:`pinmodel.library.resolve_robot`. ``allow_nonphysical``
+        as in :meth:`from_urdf`."""
         from pinmodel.library import resolve_robot
 
-        return cls.from_spec(resolve_robot(name))
+        return cls.from_spec(resolve_robot(name, allow_nonphysical=allow_nonphysical))
 
     @classmethod
     def from_spec(cls, spec: Any) -> Robot:
         """The robot a :class:`pinmodel.library.RobotSpec` designates."""
         if spec.kind == "dh":
-            return cls.from_dh(spec.table)
+            return cls.from_dh(spec.table, allow_nonphysical=spec.allow_nonphysical)
         if spec.kind == "delta":
             raise ModelError(
                 f"{spec.delta.name!r} is a Delta (a parallel robot), not a serial chain: "
                 f"use pinmodel.delta.Delta.load({spec.delta.name!r})"
             )
         assert spec.urdf is not None  # "urdf" and "example" specs carry their file
-        return cls.from_urdf(spec.urdf, ee=spec.ee, locked=spec.locked or None)
+        return cls.from_urdf(
+            spec.urdf,
+            ee=spec.ee,
+            locked=spec.locked or None,
+            allow_nonphysical=spec.allow_nonphysical,
+        )
 
     # -- Pinocchio objects ------------------------------------------------------------------
     @property

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -27,8 +28,8 @@ from pinmodel.dh.table import (
     JointType,
     Motor,
 )
-from pinmodel.errors import DHFileError, ModelError
-from pinmodel.inertia import MassProperties, inertia_about_com
+from pinmodel.errors import DHFileError, ModelError, NonPhysicalInertiaWarning
+from pinmodel.inertia import MassProperties, check_inertia, inertia_about_com
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -65,8 +66,9 @@ _FRICTION_KEYS = {"viscous", "coulomb", "coulomb_positive", "coulomb_negative"}
 class _Ctx:
     """Where we are in the file, for error messages."""
 
-    def __init__(self, path: str | None):
+    def __init__(self, path: str | None, allow_nonphysical: bool = False):
         self.path = path
+        self.allow_nonphysical = allow_nonphysical
 
     def error(self, where: str, message: str) -> DHFileError:
         return DHFileError(message, path=self.path, where=where)
@@ -169,7 +171,14 @@ def _inertial(ctx: _Ctx, raw: Any, where: str) -> MassProperties:
     if about == "origin":
         inertia = inertia_about_com(inertia, mass, com)
     try:
-        return MassProperties(mass, np.array(com), inertia)
+        if ctx.allow_nonphysical:  # warn once, with file, row and field
+            at = f"{ctx.path}: {where}.inertia" if ctx.path else f"{where}.inertia"
+            check_inertia(mass, inertia, at, allow_nonphysical=True)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NonPhysicalInertiaWarning)
+            return MassProperties(
+                mass, np.array(com), inertia, allow_nonphysical=ctx.allow_nonphysical
+            )
     except ModelError as exc:
         detail = " (after moving the given tensor from the frame origin to the centre of mass)"
         raise ctx.error(
@@ -271,8 +280,10 @@ def _link(ctx: _Ctx, raw: Any, i: int, convention: Convention) -> DHRow:
         raise ctx.error(where, str(exc)) from None
 
 
-def _table_from_dict(data: Mapping[str, Any], path: str | None) -> DHTable:
-    ctx = _Ctx(path)
+def _table_from_dict(
+    data: Mapping[str, Any], path: str | None, allow_nonphysical: bool = False
+) -> DHTable:
+    ctx = _Ctx(path, allow_nonphysical)
     ctx.keys(data, _TOP_KEYS, {"robot", "link"}, "top level")
     robot = ctx.table(data["robot"], "[robot]")
     ctx.keys(robot, _ROBOT_KEYS, {"name", "convention"}, "[robot]")
@@ -304,12 +315,16 @@ def _table_from_dict(data: Mapping[str, Any], path: str | None) -> DHTable:
         raise DHFileError(str(exc), path=path) from None
 
 
-def loads_dh(text: str, path: str | None = None) -> DHTable:
+def loads_dh(text: str, path: str | None = None, *, allow_nonphysical: bool = False) -> DHTable:
     """Parse DH-table TOML text.
 
     Args:
         text: The file's contents (a leading byte-order mark is accepted).
         path: File name used in error messages.
+        allow_nonphysical: Load inertia tensors that are not positive semi-definite or violate
+            the triangle inequalities (published data as published), each with a
+            :class:`~pinmodel.errors.NonPhysicalInertiaWarning` naming file, row, field and
+            the violated conditions. Refused by default.
 
     Raises:
         DHFileError: the text is empty, binary, not valid TOML or not a valid DH table.
@@ -321,11 +336,12 @@ def loads_dh(text: str, path: str | None = None) -> DHTable:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise DHFileError(f"not valid TOML: {exc}", path=path) from None
-    return _table_from_dict(data, path)
+    return _table_from_dict(data, path, allow_nonphysical)
 
 
-def load_dh(path: str | Path) -> DHTable:
-    """Load a DH table file (``.toml``), or a robot of the library by name (see ``robots/``).
+def load_dh(path: str | Path, *, allow_nonphysical: bool = False) -> DHTable:
+    """Load a DH table file (``.toml``), or a robot of the library by name (see ``robots/``);
+    ``allow_nonphysical`` as in :func:`loads_dh`.
 
     Raises:
         DHFileError: the file is not a valid DH table.
@@ -335,4 +351,8 @@ def load_dh(path: str | Path) -> DHTable:
     from pinmodel.library import resolve_dh
 
     file = resolve_dh(path)
-    return loads_dh(read_text_file(file, DHFileError, "DH table"), str(file))
+    return loads_dh(
+        read_text_file(file, DHFileError, "DH table"),
+        str(file),
+        allow_nonphysical=allow_nonphysical,
+    )

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -54,7 +55,7 @@ from pinmodel.dh.table import (
     dh_modified,
     dh_standard,
 )
-from pinmodel.errors import InputError, ModelError
+from pinmodel.errors import InputError, ModelError, NonPhysicalInertiaWarning
 from pinmodel.inertia import MassProperties
 
 __all__ = ["STATED_CHOICES", "UrdfToDH", "convert"]
@@ -336,7 +337,9 @@ def _motors(robot: Any) -> dict[str, tuple[float, float]]:
     return out
 
 
-def _convert_robot(robot: Any, convention: str = "standard") -> UrdfToDH:
+def _convert_robot(
+    robot: Any, convention: str = "standard", allow_nonphysical: bool = False
+) -> UrdfToDH:
     """The DH table of a :class:`~pinmodel.robot.Robot` loaded from a URDF (its chain to the
     end effector; lock the other joints when loading it).
 
@@ -416,9 +419,14 @@ def _convert_robot(robot: Any, convention: str = "standard") -> UrdfToDH:
         inertial = None
         if body.mass > 0 or np.abs(body.inertia).max() > 0:
             R = X[:3, :3]
-            inertial = MassProperties(
-                float(body.mass), R @ body.lever + X[:3, 3], R @ body.inertia @ R.T
-            )
+            with warnings.catch_warnings():  # the URDF's loader has named it already
+                warnings.simplefilter("ignore", NonPhysicalInertiaWarning)
+                inertial = MassProperties(
+                    float(body.mass),
+                    R @ body.lever + X[:3, 3],
+                    R @ body.inertia @ R.T,
+                    allow_nonphysical=allow_nonphysical,
+                )
         motor = None
         if name in motors:
             motor = Motor(*motors[name])
@@ -476,6 +484,7 @@ def convert(
     *,
     ee: str | None = None,
     locked: dict[str, float] | None = None,
+    allow_nonphysical: bool = False,
 ) -> UrdfToDH:
     """The DH table of a URDF robot, with the notes of the conversion and the URDF robot.
 
@@ -485,6 +494,8 @@ def convert(
         convention: "standard" or "modified".
         ee: End-effector frame (default: the robot's).
         locked: Joints held at a value and removed, as for ``Robot.from_urdf(locked=...)``.
+        allow_nonphysical: Load and carry over non-physical inertias, with a warning naming
+            each (as :meth:`pinmodel.robot.Robot.from_urdf`).
 
     Raises:
         ModelError: not a serial chain (the message names the joints to lock).
@@ -496,7 +507,7 @@ def convert(
     from pinmodel.urdf.validate import UrdfDocument
 
     if not isinstance(robot, Robot):
-        spec = resolve_robot(robot)
+        spec = resolve_robot(robot, allow_nonphysical=allow_nonphysical)
         if spec.kind not in ("urdf", "example"):
             raise InputError(f"{robot!r} is a {spec.kind} robot, not a URDF")
         robot = Robot.from_spec(spec)
@@ -505,5 +516,9 @@ def convert(
             raise InputError("the robot has no URDF document to reload with ee/locked")
         doc = UrdfDocument(robot.urdf, robot.source, robot.urdf_path)
         held = {**robot.locked, **(locked or {})}
-        robot = Robot.from_document(doc, ee=ee or robot.ee, locked=held)
-    return _convert_robot(robot, convention)
+        with warnings.catch_warnings():  # warned when the robot was first loaded
+            warnings.simplefilter("ignore", NonPhysicalInertiaWarning)
+            robot = Robot.from_document(
+                doc, ee=ee or robot.ee, locked=held, allow_nonphysical=allow_nonphysical
+            )
+    return _convert_robot(robot, convention, allow_nonphysical)

@@ -328,7 +328,9 @@ def _check_material(material: ET.Element, where: str, ck: _Checker) -> None:
         ck.numbers(color, "rgba", f"{where} <material>", 4)
 
 
-def _check_link(link: ET.Element, where: str, ck: _Checker) -> float:
+def _check_link(
+    link: ET.Element, where: str, ck: _Checker, allow_nonphysical: bool = False
+) -> float:
     """Check a link's numbers and inertial; return its mass [kg] (0 without inertial)."""
     for tag in ("visual", "collision"):
         for k, owner in enumerate(link.findall(tag)):
@@ -364,9 +366,12 @@ def _check_link(link: ET.Element, where: str, ck: _Checker) -> float:
         ]
     )
     try:
-        check_inertia(mass, tensor)
+        check_inertia(
+            mass, tensor, f"{ck.file}: {at} <inertia>", allow_nonphysical=allow_nonphysical
+        )
     except ModelError as exc:
-        raise ck.error(f"{at} <inertia>", str(exc)) from None
+        message = str(exc).removeprefix(f"{ck.file}: {at} <inertia>: ")
+        raise ck.error(f"{at} <inertia>", message) from None
     return mass
 
 
@@ -574,6 +579,7 @@ def validate_urdf(
     *,
     name: str | None = None,
     require_dynamics: bool = False,
+    allow_nonphysical: bool = False,
 ) -> UrdfSummary:
     """Check that a URDF file is safe to give to Pinocchio and physical; summarise it.
 
@@ -585,6 +591,10 @@ def validate_urdf(
         name: File name for messages (default: the path as given).
         require_dynamics: Apply the moves-no-mass rule even to a URDF without any mass (a
             kinematic model), so that it is refused.
+        allow_nonphysical: Accept inertias that are not positive semi-definite or violate the
+            triangle inequalities (rule 6), each with a
+            :class:`~pinmodel.errors.NonPhysicalInertiaWarning` naming file, link and the
+            violated conditions.
 
     Returns:
         The summary: robot and root names, moving joints in Pinocchio's order, gravity, ...
@@ -595,17 +605,23 @@ def validate_urdf(
             ``<file>: <element>: what is wrong, expected vs got``.
     """
     doc = source if isinstance(source, UrdfDocument) else read_urdf(source, name=name)
-    return _validate(doc, require_dynamics)
+    return _validate(doc, require_dynamics, allow_nonphysical)
 
 
 def validate_urdf_string(
-    text: str, *, name: str = "<urdf text>", require_dynamics: bool = False
+    text: str,
+    *,
+    name: str = "<urdf text>",
+    require_dynamics: bool = False,
+    allow_nonphysical: bool = False,
 ) -> UrdfSummary:
     """:func:`validate_urdf` of URDF text (``name`` names it in messages)."""
-    return _validate(urdf_document(text, name), require_dynamics)
+    return _validate(urdf_document(text, name), require_dynamics, allow_nonphysical)
 
 
-def _validate(doc: UrdfDocument, require_dynamics: bool) -> UrdfSummary:
+def _validate(
+    doc: UrdfDocument, require_dynamics: bool, allow_nonphysical: bool = False
+) -> UrdfSummary:
     text, file = doc.text, doc.name
     ck = _Checker(file)
     root = _parse(text, file)
@@ -664,7 +680,8 @@ def _validate(doc: UrdfDocument, require_dynamics: bool) -> UrdfSummary:
 
     # Numbers and physics.
     mass = {
-        link: _check_link(element, f"link {link!r}", ck) for link, element in link_elements.items()
+        link: _check_link(element, f"link {link!r}", ck, allow_nonphysical)
+        for link, element in link_elements.items()
     }
     for joint in joints.values():
         _check_joint_numbers(joint, ck)

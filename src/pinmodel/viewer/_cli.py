@@ -43,7 +43,7 @@ def run_view(args: argparse.Namespace, parse_vector: Callable[[str | None, int, 
     from pinmodel._files import check_output
 
     html = check_output(args.html, args.force) if args.html else None
-    spec = resolve_robot(args.robot)
+    spec = resolve_robot(args.robot, allow_nonphysical=args.allow_nonphysical)
     if spec.kind == "delta":
         return _run_delta(args, parse_vector, spec.delta, html)
     robot, source = robot_of_spec(spec)
