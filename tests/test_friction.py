@@ -284,3 +284,12 @@ def test_simulator_feels_the_sign() -> None:
         tau_f = np.array([0.3 * qd[0] + coulomb, 0.0])
         expected = np.linalg.solve(robot.B(q), -tau_f - robot.C(q, qd) @ qd)
         assert_close(qdd, expected, 1e-12, 1e-12, what=f"qd = {qd_list}")
+
+
+def test_info_shows_both_sides(capsys: pytest.CaptureFixture[str]) -> None:
+    from pinmodel.cli import main
+
+    assert main(["info", "puma560"]) == 0
+    row1 = next(line for line in capsys.readouterr().out.splitlines() if "link1 " in line)
+    # Corke's joint 1: |G| Tc+ = 62.6111 * 0.395 = 24.73, |G| |Tc-| = 62.6111 * 0.435 = 27.24
+    assert row1.split()[-2:] == ["24.73", "27.24"], row1

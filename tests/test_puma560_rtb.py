@@ -324,3 +324,28 @@ def test_cli_opt_in(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     for command in (["info"], ["dh2urdf", "-o", str(tmp_path / "p.urdf")]):
         assert main([*command, str(path), "--allow-nonphysical"]) == 0
         assert "link 3.inertial.inertia" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("c", [0.00375, 0.01, 0.1])
+def test_any_shift_c_from_link1_to_link3_keeps_the_dynamics(c: float) -> None:
+    """The issue's claim: I3 + c diag(1, 0, 1) and I1 - c diag(0, 1, 0) (c >= 0.00375, link 1's
+    Ixx = Izz = Iyy/2) give the published dynamics, checked against the independent RNE."""
+    from pinmodel.library import resolve_dh
+
+    text = (
+        resolve_dh("puma560")
+        .read_text(encoding="utf-8")
+        .replace(
+            "inertia = { xx = 0.06975, yy = 0.086, zz = 0.01625 }",
+            f"inertia = {{ xx = {0.066 + c!r}, yy = 0.086, zz = {0.0125 + c!r} }}",
+        )
+        .replace(
+            "inertia = { xx = 0.173125, yy = 0.34625, zz = 0.173125 }",
+            f"inertia = {{ xx = {(0.35 - c) / 2!r}, yy = {0.35 - c!r}, zz = {(0.35 - c) / 2!r} }}",
+        )
+    )
+    robot = Robot.from_dh(loads_dh(text))  # physical: no opt-in needed
+    for q, qd, qdd in _states(robot, 4):
+        assert_close(robot.B(q), _inertia_matrix(q), TOL, TOL, what=f"B, c = {c}")
+        assert_close(robot.inverse_dynamics(q, qd, qdd), _rne(q, qd, qdd), TOL, TOL,
+                     what=f"RNEA, c = {c}")  # fmt: skip

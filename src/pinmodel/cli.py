@@ -114,7 +114,7 @@ def _info_dh(table: Any) -> str:
         out.append("")
         out.append(
             "  i  link           mass[kg]  com in frame i [m]            "
-            "I_C diag [kg m^2]              I_m[kg m^2] k_r      F_v      F_s"
+            "I_C diag [kg m^2]              I_m[kg m^2] k_r      F_v      F_s+     F_s-"
         )
         for i, row in enumerate(table.rows, start=1):
             inert = row.inertial
@@ -127,11 +127,16 @@ def _info_dh(table: Any) -> str:
                 else "        -        -"
             )
             fr = (
-                f"{_fmt(row.friction.viscous, 8)} {_fmt(row.friction.coulomb, 8)}"
+                f"{_fmt(row.friction.viscous, 8)} {_fmt(row.friction.coulomb_positive, 8)} "
+                f"{_fmt(row.friction.coulomb_negative, 8)}"
                 if row.friction
-                else "       -        -"
+                else "       -        -        -"
             )
             out.append(f"{i:3d}  {row.name:<14.14s}{mass}  {com}  {diag}  {motor} {fr}")
+        out.append(
+            "  (friction on the joint side: tau_f = F_v qd + F_s+ for qd > 0, F_v qd - F_s- for "
+            "qd < 0)"
+        )
     return "\n".join(out)
 
 
