@@ -160,6 +160,24 @@ def sample_state(robot: Robot, seed: int) -> dict[str, np.ndarray]:
     return {"q": q, "qd": qd, "qdd": qdd, "tau": tau}
 
 
+def friction_terms(robot: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """F_v, the mean F_s, dF_s = (F_s+ - F_s-)/2 and whether the Coulomb term is asymmetric
+    (a pinmodel without asymmetric friction has F_s+ = F_s- = F_s)."""
+    Fs = np.array(robot.F_s)
+    pos = np.array(getattr(robot, "F_s_pos", Fs))
+    neg = np.array(getattr(robot, "F_s_neg", Fs))
+    dFs = 0.5 * (pos - neg)
+    return np.array(robot.F_v), Fs, dFs, bool(np.any(dFs))
+
+
+def friction_law(robot: Robot, qd: np.ndarray) -> np.ndarray:
+    """tau_f = F_v qd + F_s+ (qd > 0), F_v qd - F_s- (qd < 0), 0 at rest, written out."""
+    Fs = np.array(robot.F_s)
+    pos = np.array(getattr(robot, "F_s_pos", Fs))
+    neg = np.array(getattr(robot, "F_s_neg", Fs))
+    return np.array(robot.F_v) * qd + np.where(qd > 0, pos, np.where(qd < 0, -neg, 0.0))
+
+
 def per_call(robot: Robot, st: Settings) -> list[dict[str, Any]]:
     m = pin.Model(robot.model)
     d = m.createData()
@@ -167,7 +185,7 @@ def per_call(robot: Robot, st: Settings) -> list[dict[str, Any]]:
     x = sample_state(robot, seed=1)
     q, qd, qdd, tau = x["q"], x["qd"], x["qdd"], x["tau"]
     fric = robot._has_friction
-    Fv, Fs = np.array(robot.F_v), np.array(robot.F_s)
+    Fv, Fs, dFs, asym = friction_terms(robot)
     LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     ns: dict[str, Any] = {
         "r": robot,
@@ -177,6 +195,7 @@ def per_call(robot: Robot, st: Settings) -> list[dict[str, Any]]:
         "LWA": LWA,
         "Fv": Fv,
         "Fs": Fs,
+        "dFs": dFs,
         "sign": np.sign,
         "fk": pin.forwardKinematics,
         "uf": pin.updateFramePlacement,
@@ -195,7 +214,7 @@ def per_call(robot: Robot, st: Settings) -> list[dict[str, Any]]:
     J_raw = pin.computeFrameJacobian(m, d, q, fid, LWA).copy()
     J_A_ref = J_raw.copy()
     J_A_ref[3:] = zyz_T_inverse_reference(d.oMf[fid].rotation) @ J_raw[3:]
-    fric_qd = Fv * qd + Fs * np.sign(qd)
+    fric_qd = friction_law(robot, qd)
     refs = {
         "fk": (robot.fk(q), T_raw),
         "J": (robot.J(q), J_raw),
@@ -209,8 +228,17 @@ def per_call(robot: Robot, st: Settings) -> list[dict[str, Any]]:
     for label, (got, ref) in refs.items():
         check(f"{robot.name} {label}", got, ref)
 
-    raw_rnea_fric = "t = rnea(m, d, q, qd, qdd); t += Fv * qd; t += Fs * sign(qd)"
-    raw_aba_fric = "aba(m, d, q, qd, tau - (Fv * qd + Fs * sign(qd)))"
+    if asym:  # the cheapest raw form of the asymmetric law (F_s+ if qd > 0, -F_s- if qd < 0)
+        raw_rnea_fric = (
+            "t = rnea(m, d, q, qd, qdd); s = sign(qd); f = dFs * s; f += Fs; f *= s; "
+            "f += Fv * qd; t += f"
+        )
+        raw_aba_fric = (
+            "s = sign(qd); f = dFs * s; f += Fs; f *= s; f += Fv * qd; aba(m, d, q, qd, tau - f)"
+        )
+    else:
+        raw_rnea_fric = "t = rnea(m, d, q, qd, qdd); t += Fv * qd; t += Fs * sign(qd)"
+        raw_aba_fric = "aba(m, d, q, qd, tau - (Fv * qd + Fs * sign(qd)))"
     cases: list[tuple[str, str, str, str]] = [
         # label, raw stmt, facade stmt, raw description
         ("fk", "fk(m, d, q); uf(m, d, fid).homogeneous", "r.fk(q)", "fk+updateFramePlacement"),
@@ -350,7 +378,6 @@ def batches(robot: Robot, st: Settings) -> list[dict[str, Any]]:
     QD = rng.standard_normal((N, n))
     QDD = rng.standard_normal((N, n))
     TAU = rng.standard_normal((N, n)) * 5.0
-    Fv, Fs = np.array(robot.F_v), np.array(robot.F_s)
     fric = robot._has_friction
     outB = np.empty((N, n, n))
     outv = np.empty((N, n))
@@ -370,11 +397,11 @@ def batches(robot: Robot, st: Settings) -> list[dict[str, Any]]:
         for k in range(N):
             outv[k] = rnea(m, d, Q[k], QD[k], QDD[k])
         if fric:  # the same work as the facade: friction, vectorised
-            outv[...] += Fv * QD + Fs * np.sign(QD)
+            outv[...] += friction_law(robot, QD)
         return outv
 
     def bare_aba() -> np.ndarray:
-        T = TAU - (Fv * QD + Fs * np.sign(QD)) if fric else TAU
+        T = TAU - friction_law(robot, QD) if fric else TAU
         for k in range(N):
             outv[k] = aba(m, d, Q[k], QD[k], T[k])
         return outv
@@ -384,10 +411,10 @@ def batches(robot: Robot, st: Settings) -> list[dict[str, Any]]:
 
     def par_rnea() -> np.ndarray:
         tau = pin.rneaInParallel(threads, pool, Q.T, QD.T, QDD.T).T
-        return tau + (Fv * QD + Fs * np.sign(QD)) if fric else tau
+        return tau + friction_law(robot, QD) if fric else tau
 
     def par_aba() -> np.ndarray:
-        T = TAU - (Fv * QD + Fs * np.sign(QD)) if fric else TAU
+        T = TAU - friction_law(robot, QD) if fric else TAU
         return pin.abaInParallel(threads, pool, Q.T, QD.T, T.T).T
 
     cases: list[tuple[str, Callable[[], Any], Callable[[], Any], Callable[[], Any] | None]] = [

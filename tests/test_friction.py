@@ -293,3 +293,16 @@ def test_info_shows_both_sides(capsys: pytest.CaptureFixture[str]) -> None:
     row1 = next(line for line in capsys.readouterr().out.splitlines() if "link1 " in line)
     # Corke's joint 1: |G| Tc+ = 62.6111 * 0.395 = 24.73, |G| |Tc-| = 62.6111 * 0.435 = 27.24
     assert row1.split()[-2:] == ["24.73", "27.24"], row1
+
+
+def test_robot_coulomb_argument() -> None:
+    from pinmodel.errors import InputError
+
+    base = Robot.from_dh(_table())
+    pos, neg = np.array([1.0, 2.0]), np.array([3.0, 0.0])
+    robot = Robot(base.model, ee=base.ee, coulomb=(pos, neg))
+    assert pos.flags.writeable  # the caller's arrays are copied, not frozen
+    assert_close(robot.friction(np.array([1.0, -1.0])), [0.3 + 1.0, -0.1 - 0.0], 1e-15)
+    assert_close(robot.F_s, [2.0, 1.0], 0.0)
+    with pytest.raises(InputError, match=r"F_s- must be 2 numbers >= 0"):
+        Robot(base.model, coulomb=(pos, [-1.0, 0.0]))

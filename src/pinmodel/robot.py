@@ -272,8 +272,8 @@ class Robot:
             self.F_s_pos = np.array(model.friction, dtype=np.float64)
             self.F_s_neg = self.F_s_pos.copy()
         else:
-            self.F_s_pos, self.F_s_neg = (
-                as_array(side, self.n, name, unit=" [N m or N]")
+            self.F_s_pos, self.F_s_neg = (  # own copies: they are made read-only below
+                np.array(as_array(side, self.n, name, unit=" [N m or N]"), dtype=np.float64)
                 for side, name in zip(coulomb, ("F_s+", "F_s-"), strict=True)
             )
             for side, name in ((self.F_s_pos, "F_s+"), (self.F_s_neg, "F_s-")):
@@ -809,9 +809,13 @@ class Robot:
 
     # -- dynamics -------------------------------------------------------------------------
     def _friction(self, qd: FloatArray) -> FloatArray:
-        if self._asymmetric:
+        if self._asymmetric:  # sgn(qd) (F_s + dF_s sgn(qd)) + F_v qd, in place (fewer temporaries)
             s = np.sign(qd)
-            return self.F_v * qd + s * (self.F_s + self._dF_s * s)
+            tau_f = self._dF_s * s
+            tau_f += self.F_s
+            tau_f *= s
+            tau_f += self.F_v * qd
+            return tau_f
         if self._has_coulomb:
             return self.F_v * qd + self.F_s * np.sign(qd)
         return self.F_v * qd
