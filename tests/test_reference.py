@@ -230,6 +230,7 @@ class Case:
     model: pin.Model
     data: pin.Data
     ee_id: int
+    coulomb: tuple[np.ndarray, np.ndarray] | None = None  # (F_s+, F_s-) from the DH table
 
     def q_pin(self, q: np.ndarray) -> np.ndarray:
         """Pinocchio's configuration: a continuous joint is (cos q, sin q)."""
@@ -281,6 +282,12 @@ def _case(name: str, source: str, tmp_path: Path) -> Case:
         model = _pin_from_text(text, np.array(armature), table.gravity)
         ref = ReferenceChain.from_dh(table) if source == "dh" else ReferenceChain.from_urdf(path)
         ee = table.ee
+        sides = [
+            (r.friction.coulomb_positive, r.friction.coulomb_negative) if r.friction else (0, 0)
+            for r in table.rows
+        ]
+        coulomb = (np.array([p for p, _ in sides]), np.array([n for _, n in sides]))
+        return Case(ref, model, model.createData(), model.getFrameId(ee), coulomb)
     return Case(ref, model, model.createData(), model.getFrameId(ee))
 
 
@@ -466,10 +473,17 @@ def _pin_external_force(case: Case, qp: np.ndarray, h_e: np.ndarray) -> list:
     return fext
 
 
+def _coulomb(qd: np.ndarray, pos: np.ndarray, neg: np.ndarray) -> np.ndarray:
+    """F_s+ for qd > 0, -F_s- for qd < 0, 0 at rest, written out."""
+    return np.where(qd > 0.0, pos, 0.0) - np.where(qd < 0.0, neg, 0.0)
+
+
 def _pin_friction(case: Case, qd: np.ndarray) -> np.ndarray:
-    """F_v qd + F_s sgn(qd) (book eq. 7.83) written out, with F_v and F_s as Pinocchio's URDF
-    parser read them (model.damping, model.friction): not the reference's friction."""
-    return case.model.damping * qd + case.model.friction * np.sign(qd)
+    """F_v qd + Coulomb (book eq. 7.83, with the two sides) written out, F_v as Pinocchio's
+    URDF parser read it (model.damping) and F_s+-/ F_s- from the DH table's rows (or
+    Pinocchio's symmetric model.friction for a plain URDF): not the reference's friction."""
+    pos, neg = case.coulomb if case.coulomb is not None else (case.model.friction,) * 2
+    return case.model.damping * qd + _coulomb(qd, pos, neg)
 
 
 @pytest.mark.parametrize(("name", "source"), PIN_CASES)
@@ -622,7 +636,7 @@ def test_power_balance(name, rng, tmp_path):
         t = 1j * h
         q_t, qd_t = q + t * qd + 0.5 * t * t * qdd, qd + t * qdd
         dT_dt = (0.5 * qd_t @ inertia_matrix(ref.chain, q_t) @ qd_t).imag / h
-        friction = ref.F_v @ qd + ref.F_s @ np.sign(qd)  # eq. 7.83 by hand
+        friction = ref.F_v @ qd + _coulomb(qd, np.diag(ref.F_s_pos), np.diag(ref.F_s_neg))
         terms = qd * (tau - ref.g(q) - friction)
         assert abs(dT_dt - terms.sum()) <= 1e-9 * max(np.abs(terms).max(), 1.0), (dT_dt, terms)
 

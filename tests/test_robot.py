@@ -45,7 +45,12 @@ def test_rnea_equals_lagrange_form(robot, rng):
     for _ in range(5):
         q, qd, qdd = _state(robot, rng)
         tau = robot.inverse_dynamics(q, qd, qdd)
-        friction = robot.F_v * qd + robot.F_s * np.sign(qd)  # eq. 7.83 by hand, not _friction
+        # eq. 7.83 by hand, not _friction: F_s+ for qd > 0, -F_s- for qd < 0
+        friction = (
+            robot.F_v * qd
+            + np.where(qd > 0, robot.F_s_pos, 0.0)
+            - np.where(qd < 0, robot.F_s_neg, 0.0)
+        )
         expected = robot.B(q) @ qdd + robot.C(q, qd) @ qd + friction + robot.g(q)
         assert_close(tau, expected, 1e-9, 1e-9, what="RNEA vs B, C, g")
         assert_close(robot.n_(q, qd), expected - robot.B(q) @ qdd, 1e-9, 1e-9, what="n(q, qd)")

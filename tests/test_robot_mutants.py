@@ -279,7 +279,7 @@ def test_batched_n_and_regressor(planar, rng):
     n_batch = planar.n_(Q, QD)
     Y = planar.regressor(Q, QD, QDD)
     assert n_batch.shape == (3, 2)
-    assert Y.shape == (3, 2, 26)
+    assert Y.shape == (3, 2, 28)  # 14 parameters per joint (F_v, F_s+, F_s- last)
     for k in range(3):
         assert_close(n_batch[k], planar.inverse_dynamics(Q[k], QD[k], np.zeros(2)), 1e-9)
         assert_close(Y[k] @ planar.parameters(), planar.inverse_dynamics(Q[k], QD[k], QDD[k]), 1e-8)
@@ -297,8 +297,8 @@ def test_exact_messages(planar):
         )
     assert str(info.value) == "batched inputs must share their first dimension N"
     with pytest.raises(InputError) as info:
-        planar.J_A(np.zeros(2), "xyz")
-    assert str(info.value) == "rep must be one of zyz, rpy; got 'xyz'"
+        planar.J_A(np.zeros(2), "zxz")
+    assert str(info.value) == "rep must be one of zyz, rpy, xyz, rotvec; got 'zxz'"
     with pytest.raises(Exception, match=r"^<urdf text>: joint #1: missing name attribute"):
         Robot.from_urdf_string('<robot name="x"><link name="a"/><joint/></robot>')
 
