@@ -156,3 +156,15 @@ def test_cli_urdf2dh_writes_a_table_that_checks(
     assert main(["urdf2dh", str(branchy)]) == 2
     assert "--lock finger_joint" in capsys.readouterr().err
     assert main(["urdf2dh", str(branchy), "--lock", "finger_joint=30 deg"]) == 0
+
+
+def test_a_zero_axis_is_refused_naming_the_joint(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "zero.urdf"
+    path.write_text(BRANCHY.replace('<axis xyz="0 1 0"/>', '<axis xyz="0 0 0"/>'), "utf-8")
+    assert main(["urdf2dh", str(path), "--lock", "finger_joint"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "joint 'j2'" in err
+    assert "zero axis" in err
