@@ -472,11 +472,12 @@ def test_from_urdf_passes_ee_gravity_and_locked(tmp_path):
 def test_from_example_passes_ee_gravity_and_locked():
     default = Robot.from_example("panda")
     assert default.ee == "panda_hand"  # the library's end effector (pinmodel.library)
-    assert default.n == 9
-    fingers = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+    assert default.n == 7  # the fingers held, as for example:panda (pinmodel.library)
+    fingers = {"panda_finger_joint1": 0.02}
     robot = Robot.from_example("panda", ee="panda_hand_tcp", gravity=[0, 0, -1], locked=fingers)
     assert robot.ee == "panda_hand_tcp"
     assert robot.n == 7
+    assert robot.locked == {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.0}
     assert_close(robot.gravity, [0.0, 0.0, -1.0], 0.0, what="gravity")
 
 
