@@ -639,6 +639,7 @@ def test_dh_joint_limits_bounds_messages_and_defaults():
     assert (prismatic.lower, prismatic.upper) == (-10.0, 10.0)
     for kwargs, message in [
         ({"lower": math.nan, "upper": 1.0}, "limit lower must be finite"),
+        ({"lower": 1.0, "upper": 0.0}, "limits: lower 1.0 > upper 0.0"),
         ({"lower": 0.0, "upper": 1.0, "velocity": 0.0}, "limits: velocity must be > 0, got 0.0"),
         ({"lower": 0.0, "upper": 1.0, "effort": 0.0}, "limits: effort must be > 0, got 0.0"),
     ]:
@@ -666,7 +667,7 @@ def test_dh_table_checks_and_freezes_its_fields():
     bad_last = np.eye(4)
     bad_last[3, 3] = 1.5
     scaled = np.eye(4)
-    scaled[:3, :3] *= 1.5  # det > 0, not a rotation
+    scaled[:3, :3] *= 1.001  # det > 0, |R^T R - I| = 2e-3: not a rotation
     nan = np.eye(4)
     nan[0, 3] = math.nan
     for kwargs, message in [
@@ -682,7 +683,7 @@ def test_dh_table_checks_and_freezes_its_fields():
         with pytest.raises(ModelError) as info:
             DHTable([DHRow(a=0.1)], **kwargs)
         assert message in str(info.value), str(info.value)
-    with pytest.raises(ModelError, match="a DH table needs at least one row"):
+    with pytest.raises(ModelError, match=r"^a DH table needs at least one row$"):
         DHTable([])
     with pytest.raises(ModelError, match="DH table rows must be DHRow, got int"):
         DHTable([DHRow(), 3])
@@ -709,3 +710,22 @@ def test_dh_link_rows_must_be_tables(tmp_path):
         load_dh(path)
     assert str(info.value).startswith(str(path)), str(info.value)
     assert "not DH table text" in str(info.value), str(info.value)
+
+
+def test_dh_table_gravity_and_reserved_names():
+    """gravity is stored as a read-only float64 (3,) array, also from integers or a column;
+    a row may not take the end effector's or the base link's name."""
+    from pinmodel.dh import DHRow, DHTable
+    from pinmodel.errors import ModelError
+
+    table = DHTable([DHRow(a=0.1)], gravity=[0, 0, -10])
+    assert isinstance(table.gravity, np.ndarray)
+    assert table.gravity.dtype == np.float64
+    assert not table.gravity.flags.writeable
+    assert_close(table.gravity, [0.0, 0.0, -10.0], 0.0, what="gravity")
+    column = DHTable([DHRow(a=0.1)], gravity=np.array([[0.0], [-9.8], [0.0]]))
+    assert column.gravity.shape == (3,)
+    for name, what in [("tool", "end-effector frame"), ("base_link", "base link")]:
+        with pytest.raises(ModelError) as info:
+            DHTable([DHRow(a=0.1, name=name)])
+        assert str(info.value) == f"link 1: link name {name!r} is reserved for the {what}"
