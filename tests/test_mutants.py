@@ -645,7 +645,7 @@ def test_dh_joint_limits_bounds_messages_and_defaults():
     ]:
         with pytest.raises(ModelError) as info:
             JointLimits(**kwargs)
-        assert message in str(info.value), str(info.value)
+        assert str(info.value).startswith(message), str(info.value)
 
 
 def test_dh_table_checks_and_freezes_its_fields():
@@ -682,7 +682,7 @@ def test_dh_table_checks_and_freezes_its_fields():
     ]:
         with pytest.raises(ModelError) as info:
             DHTable([DHRow(a=0.1)], **kwargs)
-        assert message in str(info.value), str(info.value)
+        assert str(info.value).startswith(message), str(info.value)
     with pytest.raises(ModelError, match=r"^a DH table needs at least one row$"):
         DHTable([])
     with pytest.raises(ModelError, match="DH table rows must be DHRow, got int"):
