@@ -277,8 +277,8 @@ def test_dh_expression_units():
 @pytest.mark.parametrize(
     ("text", "angle", "message"),
     [
-        ("(1", False, "ends too early"),
-        ("(1 2", False, "missing ')'"),
+        ("(1", False, "expression '(1' ends too early"),
+        ("(1 2", False, "missing ')' in '(1 2'"),
         ("1/0", False, "division by zero in '1/0'"),
         ("1 deg", False, "unit 'deg' is only allowed on angles, got '1 deg'"),
         ("", False, "empty expression ''"),
@@ -294,7 +294,7 @@ def test_dh_expression_errors_say_what(text, angle, message):
 
     with pytest.raises(ExpressionError) as info:
         parse_expression(text, angle=angle)
-    assert message in str(info.value), str(info.value)
+    assert str(info.value) == message
 
 
 def test_dh_motor_and_friction_store_floats_and_name_the_field():
