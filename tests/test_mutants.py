@@ -285,7 +285,7 @@ def test_dh_expression_units():
         ("deg", True, "empty expression 'deg'"),
         ("pi pi", False, "unexpected 'pi' in 'pi pi'"),
         ("1e400", False, "expression '1e400' is not finite"),
-        ("2 $", False, "unexpected character '$' in '2 $'"),
+        ("2 $x", False, "unexpected character '$' in '2 $x'"),
         ("*2", False, "unexpected '*' in '*2' (allowed: numbers, pi, + - * /)"),
     ],
 )
@@ -729,3 +729,28 @@ def test_dh_table_gravity_and_reserved_names():
         with pytest.raises(ModelError) as info:
             DHTable([DHRow(a=0.1, name=name)])
         assert str(info.value) == f"link 1: link name {name!r} is reserved for the {what}"
+
+
+def test_dh_row_checks_and_defaults():
+    """A row names its bad field; its default limits follow the joint type (+-2 pi, +-10 m);
+    frame0..frame<n> are reserved (not frame<n+1>); a repeated name says which row has it."""
+    from pinmodel.dh import DHRow, DHTable
+    from pinmodel.dh.table import JointType
+    from pinmodel.errors import ModelError
+
+    with pytest.raises(ModelError) as info:
+        DHRow(alpha=math.nan)
+    assert str(info.value).startswith("alpha must be finite"), str(info.value)
+    with pytest.raises(ModelError) as info:
+        DHRow(joint_name="has space")
+    assert str(info.value).startswith("joint name must start with a letter"), str(info.value)
+    assert (DHRow().limits.lower, DHRow().limits.upper) == (-2 * math.pi, 2 * math.pi)
+    prismatic = DHRow(joint_type=JointType.PRISMATIC).limits
+    assert (prismatic.lower, prismatic.upper) == (-10.0, 10.0)
+    assert DHTable([DHRow(name="frame2")]).rows[0].name == "frame2"
+    with pytest.raises(ModelError) as info:
+        DHTable([DHRow(name="frame1")])
+    assert str(info.value) == "link 1: link name 'frame1' is reserved for the DH frame 1"
+    with pytest.raises(ModelError) as info:
+        DHTable([DHRow(name="a", joint_name="j1"), DHRow(name="a", joint_name="j2")])
+    assert str(info.value) == "link 2: link name 'a' is already used by the link of link row 1"
