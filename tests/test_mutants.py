@@ -754,3 +754,29 @@ def test_dh_row_checks_and_defaults():
     with pytest.raises(ModelError) as info:
         DHTable([DHRow(name="a", joint_name="j1"), DHRow(name="a", joint_name="j2")])
     assert str(info.value) == "link 2: link name 'a' is already used by the link of link row 1"
+
+
+def test_dh_messages_written_out():
+    """Whole messages: the unit of a longer expression, two unknown fields (plural, each
+    quoted), the type of a value that should be a table or a string, an origin tensor."""
+    from pinmodel.dh import loads_dh
+    from pinmodel.dh.expr import ExpressionError, parse_expression
+    from pinmodel.errors import DHFileError
+
+    with pytest.raises(ExpressionError) as info:
+        parse_expression("2*3 deg", angle=False)
+    assert str(info.value) == "unit 'deg' is only allowed on angles, got '2*3 deg'"
+    for link, message in [
+        (
+            "[link.friction]\nstatic = 1.0\nrolling = 2.0",
+            "link 1.friction: unknown fields 'rolling', 'static' (allowed: coulomb, viscous)",
+        ),
+        ("motor = 5", "link 1.motor: expected a table, got int 5"),
+        ("name = 5", "link 1.name: expected a string, got int 5"),
+    ]:
+        with pytest.raises(DHFileError) as info:
+            loads_dh(_DH_FILE.format(robot="", link=link), path="r.toml")
+        assert str(info.value) == f"r.toml: {message}"
+    with pytest.raises(DHFileError) as info:
+        loads_dh(_DH_FILE.format(robot="", link="[link.inertial]\ncom = [0, 0, 0]"), "r.toml")
+    assert str(info.value) == "r.toml: link 1.inertial: missing required field 'mass'"
