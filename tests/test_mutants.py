@@ -769,7 +769,8 @@ def test_dh_messages_written_out():
     for link, message in [
         (
             "[link.friction]\nstatic = 1.0\nrolling = 2.0",
-            "link 1.friction: unknown fields 'rolling', 'static' (allowed: coulomb, viscous)",
+            "link 1.friction: unknown fields 'rolling', 'static' (allowed: coulomb, "
+            "coulomb_negative, coulomb_positive, viscous)",
         ),
         ("motor = 5", "link 1.motor: expected a table, got int 5"),
         ("name = 5", "link 1.name: expected a string, got int 5"),
