@@ -103,7 +103,7 @@ class ParallelogramModel:
         self.actuated_v = [model.joints[j].idx_v for j in self.arm_joints]
         armature[self.actuated_v] = m.armature
         model.armature = armature
-        self.model, self.data = model, model.createData()
+        self.model = model
         self.platform_joint = pid
         self._platform_inertia = model.inertias[pid].copy()
         # the rods' lower ends and their platform points, as frames (for the constraint

@@ -34,6 +34,7 @@ geometry for the result).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import warnings
@@ -210,9 +211,7 @@ def _existing(
     return None
 
 
-def _first_frame(
-    line: _Line, candidates: list[tuple[str, FloatArray]], z_free: bool, notes: list[str]
-) -> FloatArray:
+def _first_frame(line: _Line, candidates: list[tuple[str, FloatArray]], z_free: bool) -> FloatArray:
     """DH frame 0: an existing valid one, else on line 1 at the base origin's projection,
     z along line 1, x the base's x made perpendicular to it."""
     found = _existing(candidates, None if z_free else line, line if z_free else None, "frame0")
@@ -230,7 +229,7 @@ def _standard_frames(
 ) -> list[FloatArray]:
     """DH frames 0..n, standard convention: frame i (z along joint i+1's axis) on link i."""
     n = len(lines)
-    frames = [_first_frame(lines[0], attached[0], False, notes)]
+    frames = [_first_frame(lines[0], attached[0], False)]
     for i in range(1, n):  # frame i: z along line i+1, x along the normal from line i
         prev = frames[-1]
         found = _existing(attached[i], lines[i], lines[i - 1], f"frame{i}")
@@ -276,7 +275,7 @@ def _modified_frames(
 ) -> list[FloatArray]:
     """DH frames 0..n, modified convention: frame i (z along joint i's axis) on link i."""
     n = len(lines)
-    frames = [_first_frame(lines[0], attached[0], True, notes)]
+    frames = [_first_frame(lines[0], attached[0], True)]
     for i in range(1, n + 1):  # frame i on line i; its x along the normal to line i+1
         prev = frames[-1]
         nxt = lines[i] if i < n else None
@@ -455,11 +454,7 @@ def _convert_robot(
     ee = _clean(robot.ee, "end-effector frame", notes)
     taken = {r.name for r in rows} | {r.joint_name for r in rows}
     if ee in taken:  # the ee is a link of the chain: the DH frame takes its name
-        renamed = []
-        for k, r in enumerate(rows):
-            if r.name == ee:
-                rows[k] = DHRow(**{**r.__dict__, "name": f"{r.name}_link"})
-                renamed.append(r.name)
+        rows = [dataclasses.replace(r, name=f"{r.name}_link") if r.name == ee else r for r in rows]
         notes.append(f"link {ee!r} renamed {ee}_link: the end-effector frame keeps the name")
     T_tool = np.linalg.solve(frames[-1], ee_pose)
     table = DHTable(
