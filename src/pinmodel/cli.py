@@ -1,4 +1,5 @@
-"""The ``pinmodel`` command: ``dh2urdf``, ``info``, ``check``, ``simulate``, ``view``.
+"""The ``pinmodel`` command: ``dh2urdf``, ``urdf2dh``, ``info``, ``check``, ``simulate``,
+``sweep``, ``view``.
 
 ``main(argv)`` returns the exit code, so tests call it in-process. A :class:`PinmodelError`
 becomes one line on stderr; a traceback means a bug. Exit codes (:data:`EXIT_CODES`):
@@ -576,6 +577,63 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return EXIT_DIVERGED if reason == "non-finite" else EXIT_LIMITS
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    import json
+    import time
+
+    from pinmodel import sweep as sw
+    from pinmodel._files import atomic_output, check_output
+
+    suffix = Path(args.output).suffix.lower()
+    if suffix not in (".parquet", ".csv"):
+        raise PinmodelError(f"{args.output}: the table is written as .parquet or .csv")
+    out = check_output(args.output, args.force)
+    plot = _plot_target(args.plot, args.force)
+    if suffix == ".parquet":
+        try:
+            import pyarrow  # type: ignore[import-untyped, unused-ignore]  # noqa: F401
+        except ImportError:
+            raise PinmodelError(
+                "writing .parquet needs pyarrow: pip install 'pinmodel[sweep]', or write .csv"
+            ) from None
+    study, sets = sw.load_sweep(args.config, args.robot)
+    if args.allow_nonphysical:
+        import dataclasses
+
+        study = dataclasses.replace(study, allow_nonphysical=True)
+    t0 = time.perf_counter()
+    table = sw.sweep(
+        study,
+        sets=sets,
+        batch_size=args.batch_size,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        threads=args.threads,
+    )
+    wall = time.perf_counter() - t0
+    table.attrs["pinmodel_study"] = json.dumps(sw.study_settings(study))
+    with atomic_output(out, force=args.force) as tmp:
+        if suffix == ".parquet":
+            table.to_parquet(tmp, index=False)
+        else:
+            table.to_csv(tmp, index=False)
+        if plot is not None:
+            with atomic_output(plot, force=args.force) as tmp_plot:
+                sw.plot_sweep(table, tmp_plot)
+    where = (
+        f"{args.workers} Dask workers" if args.workers
+        else (f"Dask at {args.scheduler}" if args.scheduler else "this process")
+    )  # fmt: skip
+    status = table["status"].astype(str)
+    ok = int((status == "ok").sum())
+    print(f"swept {len(table)} runs of {study.robot} ({study.kind}) in {wall:.2f} s on {where}")
+    print(f"  ok {ok}, not ok {len(table) - ok}")
+    for text, count in status[status != "ok"].value_counts().head(5).items():
+        print(f"  {count} x {text}")
+    print(f"wrote {out}" + (f" and {plot}" if plot else ""))
+    return EXIT_OK
+
+
 def _cmd_view(args: argparse.Namespace) -> int:
     from pinmodel.viewer._cli import run_view
 
@@ -785,6 +843,33 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser(
+        "sweep",
+        help="run a grid of simulations (or Delta sizings) and tabulate their figures",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=_sweep_epilog(),
+    )
+    p.add_argument("robot", help=ROBOT_NAMES_HELP)
+    p.add_argument("--config", required=True, help="sweep file (.toml): [study], [fixed], [grid]")
+    p.add_argument("-o", "--output", required=True, help="result table (.parquet or .csv)")
+    p.add_argument("--plot", help="plot of the study (.png, .pdf, .svg)")
+    p.add_argument(
+        "--batch-size", type=_positive_int, default=64,
+        help="runs stepped together, and runs per Dask task (default 64)",
+    )  # fmt: skip
+    p.add_argument(
+        "--workers", type=_positive_int,
+        help="run on a local Dask cluster of this many worker processes (default: in process)",
+    )  # fmt: skip
+    p.add_argument("--scheduler", help="run on a running Dask cluster, e.g. tcp://host:8786")
+    p.add_argument(
+        "--threads", type=_positive_int, default=1,
+        help="threads of Pinocchio's parallel dynamics per batch (default 1)",
+    )  # fmt: skip
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    _add_allow_nonphysical(p)
+    p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser(
         "view", help="show the robot in the browser (meshcat, served on 127.0.0.1 only)"
     )
     p.add_argument("robot", help=ROBOT_NAMES_HELP)
@@ -852,6 +937,35 @@ def _gain_epilog() -> str:
         f"times --dt exceeds {rule.plant_margin_rk4:g} (rk4) or {rule.plant_margin_euler:g}"
         " (euler): lower --dt or use --integrator adaptive"
     )
+
+
+def _sweep_epilog() -> str:
+    """The sweep file's sections and parameters, from the tables the code uses."""
+    from pinmodel import sweep as sw
+
+    study = ", ".join(sorted(sw._STUDY_KEYS))
+    lines = [
+        "sweep file (TOML):",
+        f"  [study]   shared settings: {study}",
+        "  [fixed]   parameters every run takes",
+        "  [grid]    axes, name = [values]: every combination is a run",
+        "  [[sets]]  or one table of parameters per run",
+        "parameters of a tracking study:",
+        *(f"  {k:<16} {v}" for k, v in sw.PARAMETERS.items()),
+        'parameters of a sizing study (kind = "sizing", a Delta):',
+        *(f"  {k:<16} {v}" for k, v in sw.SIZING_PARAMETERS.items()),
+        "example:",
+        "  [study]",
+        "  duration = 2.0",
+        "  q1 = [0.5, -0.3, 0.4, 0.2, -0.2, 0.3]",
+        "  [fixed]",
+        "  tau_max = 150.0",
+        "  [grid]",
+        "  counts_per_rev = [32000, 320000]",
+        "  dac_bits = [12, 14]",
+        "  bandwidth = [10.0, 20.0]",
+    ]
+    return "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

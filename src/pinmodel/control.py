@@ -61,6 +61,8 @@ __all__ = [
     "Feedforward",
     "GainRule",
     "Gains",
+    "GravityFeedforward",
+    "InverseDynamicsFeedforward",
     "PDGravity",
     "TabulatedFeedforward",
     "VelocityEstimator",
@@ -465,20 +467,67 @@ class ComputedTorque(_ModelBasedPD):
         return f"ComputedTorque({self.robot.name!r}, n={self.n})"
 
 
-def gravity_feedforward(robot: Any, *, desired: bool = False) -> Feedforward:
+class GravityFeedforward:
+    """Gravity compensation as a :class:`PID` feed-forward: g(q), or g(q_d) with ``desired``
+    (computable off line along the reference), on the model ``robot``.
+
+    Attributes:
+        robot: The controller's model (its g). desired: Evaluate at q_d instead of q.
+    """
+
+    def __init__(self, robot: Any, *, desired: bool = False) -> None:
+        self.robot = _robot(robot)
+        self.desired = flag(desired, "desired")
+        self._g = self.robot.g
+
+    def __call__(
+        self,
+        t: float,
+        q: FloatArray,
+        qd: FloatArray,
+        q_d: FloatArray,
+        qd_d: FloatArray,
+        qdd_d: FloatArray,
+    ) -> FloatArray:
+        return self._g(q_d if self.desired else q)
+
+    def __repr__(self) -> str:
+        return f"GravityFeedforward({self.robot.name!r}, desired={self.desired})"
+
+
+class InverseDynamicsFeedforward:
+    """Computed torque feed-forward along the reference (book sec. 8.4), for :class:`PID`:
+    tau_ff = B(q_d) qdd_d + n(q_d, qd_d), by RNEA on the controller's model ``robot``."""
+
+    def __init__(self, robot: Any) -> None:
+        self.robot = _robot(robot)
+        self._rnea = self.robot.inverse_dynamics
+
+    def __call__(
+        self,
+        t: float,
+        q: FloatArray,
+        qd: FloatArray,
+        q_d: FloatArray,
+        qd_d: FloatArray,
+        qdd_d: FloatArray,
+    ) -> FloatArray:
+        return self._rnea(q_d, qd_d, qdd_d)
+
+    def __repr__(self) -> str:
+        return f"InverseDynamicsFeedforward({self.robot.name!r})"
+
+
+def gravity_feedforward(robot: Any, *, desired: bool = False) -> GravityFeedforward:
     """Gravity compensation as a :class:`PID` feed-forward: g(q), or g(q_d) with ``desired``
     (computable off line along the reference)."""
-    g = _robot(robot).g
-    if flag(desired, "desired"):
-        return lambda t, q, qd, q_d, qd_d, qdd_d: g(q_d)
-    return lambda t, q, qd, q_d, qd_d, qdd_d: g(q)
+    return GravityFeedforward(robot, desired=desired)
 
 
-def inverse_dynamics_feedforward(robot: Any) -> Feedforward:
+def inverse_dynamics_feedforward(robot: Any) -> InverseDynamicsFeedforward:
     """Computed torque feed-forward along the reference (book sec. 8.4), for :class:`PID`:
     tau_ff = B(q_d) qdd_d + n(q_d, qd_d), by RNEA on the controller's model."""
-    rnea = _robot(robot).inverse_dynamics
-    return lambda t, q, qd, q_d, qd_d, qdd_d: rnea(q_d, qd_d, qdd_d)
+    return InverseDynamicsFeedforward(robot)
 
 
 # -- gains --------------------------------------------------------------------------------------

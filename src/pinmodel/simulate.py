@@ -42,7 +42,14 @@ from pinmodel._files import atomic_output
 from pinmodel._inputs import as_array, flag
 from pinmodel.errors import InputError, ModelError, PinmodelError
 
-__all__ = ["INTEGRATORS", "LIMIT_MODES", "SimulationResult", "load_result", "simulate"]
+__all__ = [
+    "INTEGRATORS",
+    "LIMIT_MODES",
+    "SimulationResult",
+    "load_result",
+    "run_figures",
+    "simulate",
+]
 
 FloatArray = NDArray[np.float64]
 INTEGRATORS = ("rk4", "euler", "adaptive")
@@ -51,6 +58,10 @@ FORMAT_VERSION = 1
 _isfinite = math.isfinite
 _ss = bottleneck.ss
 _nanmax = bottleneck.nanmax
+_aba = pin.aba
+# the WORLD convention of ABA, as Pinocchio's abaInParallel: a run of pinmodel.batch then
+# equals its sequential run to the last bit of the dynamics (LOCAL differs by ~1e-14)
+_WORLD = pin.Convention.WORLD
 _ARRAYS = ("t", "q", "qd", "qdd", "tau", "tau_cmd", "q_ref", "qd_ref", "qdd_ref")
 MAX_RESULT_BYTES = 2 * 1024**3
 """Largest result :func:`simulate` stores by default [bytes] (2 GiB): a run beyond it is refused
@@ -155,6 +166,32 @@ class SimulationResult:
         return fig
 
 
+def run_figures(result: SimulationResult, tau_max: ArrayLike | None = None) -> dict[str, Any]:
+    """The figures a user sizes with, from a run's time series (each sample counts once):
+
+    * ``peak_tau``, ``rms_tau``: max |tau| and sqrt(mean tau^2) of the applied torque, (n,);
+    * ``max_error``, ``rms_error``: the same of the tracking error q_ref - q, (n,) [rad or m];
+    * ``saturation_time``: dt times the samples at which some joint's command reached
+      ``tau_max`` (|tau_cmd| >= tau_max; 0 without a bound) [s].
+
+    :func:`pinmodel.batch.simulate_batch` accumulates the same figures while it runs.
+    """
+    tau, error = result.tau, result.error
+    count = max(tau.shape[0], 1)
+    saturated = 0
+    if tau_max is not None:
+        bound = np.broadcast_to(np.asarray(tau_max, dtype=np.float64), (result.n,))
+        saturated = int((np.abs(result.tau_cmd) >= bound).any(axis=1).sum())
+    dt = float(result.meta.get("dt", result.t[1] - result.t[0] if result.t.shape[0] > 1 else 0))
+    return {
+        "peak_tau": np.abs(tau).max(axis=0, initial=0.0),
+        "rms_tau": np.sqrt((tau * tau).sum(axis=0) / count),
+        "max_error": np.abs(error).max(axis=0, initial=0.0),
+        "rms_error": np.sqrt((error * error).sum(axis=0) / count),
+        "saturation_time": saturated * dt,
+    }
+
+
 def _interactive() -> bool:
     return bool(os.environ.get("MPLBACKEND")) or "ipykernel" in sys.modules
 
@@ -252,7 +289,7 @@ class _Dynamics:
         if self.friction is not None:
             tau = tau - self.friction(qd)
         config = q if self.config is None else self.config(q)
-        return pin.aba(self.model, self.data, config, qd, tau)
+        return _aba(self.model, self.data, config, qd, tau, _WORLD)
 
 
 def _rk4(
