@@ -280,3 +280,16 @@ def test_cli_sweep_errors_are_one_line(tmp_path, monkeypatch, capsys, extra, mes
     assert message in err[-1]
     assert "Traceback" not in "".join(err)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
+
+
+def test_keep_runs_returns_each_runs_series():
+    sets = [{"counts_per_rev": 32000}, {"kp": [1.0] * 5}]
+    table, runs = sweep(STUDY, sets=sets, keep_runs=True, progress=False)
+    assert table["status"][1].startswith("error: kp has 5 values")
+    assert runs[1] is None
+    res, _ = _by_hand({"counts_per_rev": 32000, "dac_bits": 0, "bandwidth": 20.0})
+    np.testing.assert_array_equal(runs[0].q, res.q)
+    np.testing.assert_array_equal(runs[0].tau, res.tau)
+    assert table["max_error"][0] == np.abs(res.error).max()
+    with pytest.raises(InputError, match="keep_runs must be True or False"):
+        sweep(STUDY, sets=sets, keep_runs="yes")

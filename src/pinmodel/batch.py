@@ -12,7 +12,10 @@ runs. Every part that may differ per run is given per run:
   rigid-body model are stepped by one ``abaInParallel`` call (friction is applied per run);
 * ``controller``, ``encoder``, ``velocity_estimator``, ``actuator``, ``trajectory``: one
   object (each run gets its own copy of its state: integrators, filters, previous samples)
-  or a sequence of R (``None`` entries allowed for the sensors and the actuator);
+  or a sequence of R (``None`` entries allowed for the sensors and the actuator). A noisy
+  encoder given once draws every run's noise from its one generator, so the runs get
+  different noise; give one encoder per run, each with its seed, for runs that each equal
+  a sequential run;
 * ``q0``, ``qd0``: shape (n,) for every run, or (R, n).
 
 The built-in parts are vectorised: :class:`~pinmodel.control.PID` (any anti-windup, with no
@@ -221,9 +224,18 @@ def _states(value: ArrayLike | None, R: int, n: int, name: str, default: FloatAr
 # -- rigid-body models of many runs ----------------------------------------------------------
 def _model_key(robot: Any) -> str:
     """A fingerprint of a robot's rigid-body model: runs with equal keys share one
-    ``abaInParallel`` call. Friction is not in it (it is applied per run, outside ABA)."""
+    ``abaInParallel`` call. Friction is not in it (it is applied per run, outside ABA).
+
+    The structure (joint types, parents, placements, inertias, rotors, gravity) and, for what
+    a joint type keeps to itself (an unaligned axis, a prismatic direction), B(q) and RNEA at a
+    fixed generic state of the tree."""
     m = robot.model
+    d = m.createData()
+    v = np.sin(np.arange(1.0, m.nv + 1.0))  # a generic state, the same for every model
+    q = pin.integrate(m, pin.neutral(m), 0.7 * v)
     h = hashlib.sha1()
+    h.update(np.ascontiguousarray(pin.crba(m, d, q)).tobytes())
+    h.update(np.ascontiguousarray(pin.rnea(m, d, q, v, np.cos(v))).tobytes())
     h.update(f"{m.nq} {m.nv} {m.njoints}".encode())
     for j in range(1, m.njoints):
         h.update(m.joints[j].shortname().encode())
@@ -867,8 +879,9 @@ def simulate_batch(
     # the torque bound each run saturates at (for its saturation time): the actuator's, else
     # the PID's own output limit
     tau_limit = actuators.hi.copy()
-    if isinstance(ctrl, _PIDBatch):
-        tau_limit = np.minimum(tau_limit, ctrl.tau_max)
+    for i, c in enumerate(ctrl_list):
+        if isinstance(c, _control.PID) and c.tau_max is not None:
+            tau_limit[i] = np.minimum(tau_limit[i], c.tau_max)
     limited = bool(np.isfinite(tau_limit).any())
 
     lower = np.array([p.lower for p in plants])

@@ -527,7 +527,9 @@ def simulate(
             QDD[k] = a[idx]
         # one C call each (bottleneck): NaN/inf make the sum of squares non-finite, and the
         # largest |q - mid| - half is > 0 only when some joint is outside its range
-        if not _isfinite(_ss(q_new) + _ss(qd_new)):
+        if not _isfinite(_ss(q_new) + _ss(qd_new)) and not (
+            np.isfinite(q_new).all() and np.isfinite(qd_new).all()  # not an overflow of ss
+        ):
             stopped = f"the state became non-finite at t = {t + dt:.6g} s"
             stop_reason = "non-finite"
             break

@@ -30,8 +30,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
+from pinmodel._inputs import flag
 from pinmodel.errors import InputError, PinmodelError
+
+FloatArray = NDArray[np.float64]
 
 __all__ = [
     "CONTROLLERS",
@@ -396,10 +400,14 @@ def _rows_of(
     return rows
 
 
-def run_sets(study: Study, sets: Sequence[Mapping[str, Any]], *, threads: int = 1) -> list[dict]:
+def run_sets(
+    study: Study, sets: Sequence[Mapping[str, Any]], *, threads: int = 1, keep: bool = False
+) -> list[dict[str, Any]]:
     """Run one batch of parameter sets: the rows of :func:`sweep` (this is a Dask task).
 
-    A set that cannot be built (a bad value) gives a row whose ``status`` says why.
+    A set that cannot be built (a bad value) gives a row whose ``status`` says why. With
+    ``keep``, each row also holds its run's :class:`~pinmodel.simulate.SimulationResult` under
+    ``"_result"`` (None for a set that could not be built, or a sizing row).
     """
     if study.kind == "sizing":
         return [_sizing_row(study, p) for p in sets]
@@ -429,12 +437,14 @@ def run_sets(study: Study, sets: Sequence[Mapping[str, Any]], *, threads: int = 
             velocity_estimator=[kw["velocity_estimator"] for kw in parts],
             actuator=[kw["actuator"] for kw in parts],
             limits=study.limits,
-            record=False,
+            record=keep,
             threads=threads,
             progress=False,
         )
-        for (i, _), row in zip(runs, _rows_of(result.figures, result.meta, names), strict=True):
-            rows[i] = row
+        for k, ((i, _), row) in enumerate(
+            zip(runs, _rows_of(result.figures, result.meta, names), strict=True)
+        ):
+            rows[i] = {**row, "_result": result[k]} if keep else row
     else:
         from pinmodel.simulate import run_figures, simulate
 
@@ -448,7 +458,8 @@ def run_sets(study: Study, sets: Sequence[Mapping[str, Any]], *, threads: int = 
             )  # fmt: skip
             fig = run_figures(res, tau_max)
             figures = {k: [v] for k, v in fig.items()}
-            rows[i] = _rows_of(figures, [res.meta], names)[0]
+            row = _rows_of(figures, [res.meta], names)[0]
+            rows[i] = {**row, "_result": res} if keep else row
     return [r if r is not None else {"status": "error", "stable": False} for r in rows]
 
 
@@ -526,6 +537,7 @@ def sweep(
     retries: int = 2,
     threads: int = 1,
     progress: bool | None = None,
+    keep_runs: bool = False,
 ) -> Any:
     """Run every parameter set of ``grid`` (or ``sets``) and tabulate the figures.
 
@@ -540,12 +552,16 @@ def sweep(
         retries: How many times Dask retries a failed task before its rows report the error.
         threads: Threads of Pinocchio's parallel dynamics within a batch.
         progress: A progress bar over the batches (default: on a terminal).
+        keep_runs: Also return every run's time series (memory grows with the runs; by
+            default only the figures are kept, a few numbers per run).
 
     Returns:
         A pandas DataFrame, one row per run in the order of the sets: ``run``, the parameters
         (a column per name used by any set; NaN where a set does not give it), ``status``
         ("ok", "diverged", "limits", "error: ..." or, for sizing, "infeasible: ..."), and the
-        figures (:func:`pinmodel.batch.BatchResult.table`).
+        figures (:func:`pinmodel.batch.BatchResult.table`). With ``keep_runs``: the table
+        and the list of the runs' :class:`~pinmodel.simulate.SimulationResult` (None where a
+        set could not be built, or for a sizing study).
     """
     if not isinstance(study, Study):
         raise InputError(f"study must be a pinmodel.sweep.Study; got {type(study).__name__}")
@@ -563,11 +579,14 @@ def sweep(
         raise InputError(f"workers must be a positive integer; got {workers!r}")
     _load(study.robot, study.allow_nonphysical)  # a bad robot fails here, once, clearly
     chunks = [all_sets[i : i + batch_size] for i in range(0, len(all_sets), batch_size)]
+    keep_runs = flag(keep_runs, "keep_runs")
     if workers is None and scheduler is None:
-        rows = _run_local(study, chunks, threads, progress)
+        rows = _run_local(study, chunks, threads, progress, keep_runs)
     else:
-        rows = _run_dask(study, chunks, threads, workers, scheduler, retries, progress)
-    return _table(all_sets, rows)
+        rows = _run_dask(study, chunks, threads, workers, scheduler, retries, progress, keep_runs)
+    results = [row.pop("_result", None) for row in rows]
+    table = _table(all_sets, rows)
+    return (table, results) if keep_runs else table
 
 
 def _bar(total: int, progress: bool | None) -> Any:
@@ -579,13 +598,17 @@ def _bar(total: int, progress: bool | None) -> Any:
 
 
 def _run_local(
-    study: Study, chunks: list[list[dict[str, Any]]], threads: int, progress: bool | None
+    study: Study,
+    chunks: list[list[dict[str, Any]]],
+    threads: int,
+    progress: bool | None,
+    keep: bool = False,
 ) -> list[dict[str, Any]]:
     bar = _bar(sum(map(len, chunks)), progress)
     rows: list[dict[str, Any]] = []
     try:
         for chunk in chunks:
-            rows += run_sets(study, chunk, threads=threads)
+            rows += run_sets(study, chunk, threads=threads, keep=keep)
             if bar is not None:
                 bar.update(len(chunk))
     finally:
@@ -602,6 +625,7 @@ def _run_dask(
     scheduler: str | None,
     retries: int,
     progress: bool | None,
+    keep: bool = False,
 ) -> list[dict[str, Any]]:
     try:
         from dask.distributed import Client, LocalCluster, as_completed
@@ -629,6 +653,7 @@ def _run_dask(
                     study,
                     chunk,
                     threads=threads,
+                    keep=keep,
                     retries=retries,
                     pure=False,
                     key=f"pinmodel-sweep-{i}",
@@ -755,60 +780,83 @@ def study_settings(study: Study) -> dict[str, Any]:
 
 
 # -- the plot of a study ----------------------------------------------------------------------
+_FIGURE_COLUMNS = {
+    "run", "status", "stable", "stopped_at", "saturation_time", "fits", "verdicts", "max_error",
+    "peak_tau", "rms_tau", "period", "peak_g_loaded", "peak_g_unloaded", "motor_torque_peak",
+    "motor_torque_rms", "motor_speed_peak",
+}  # fmt: skip
+
+
 def plot_sweep(table: Any, path: str | Path | None = None, *, x: str | None = None) -> Any:
-    """The largest tracking error and the peak torque of each run against the first varied
-    parameter (``x``), one line per combination of the other varied parameters; diverged runs
-    are marked with a cross at the top. Returns the figure; with ``path``, saves it."""
+    """The study at a glance: the largest tracking error and the peak torque (a sizing
+    study: the peak and RMS motor torque) against one parameter ``x`` (default: the numeric
+    parameter with the most values), one line per combination of the other varied parameters.
+    Runs that differ only by their ``seed`` are one line, their mean, with the band of their
+    spread. Runs that are not ok are crosses at the top. Returns the figure; with ``path``,
+    also saves it (PNG, PDF, SVG)."""
     import matplotlib
 
     if path is not None:
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    fixed = {"run", "status", "stable", "stopped_at", "saturation_time", "fits", "verdicts"}
     params = [
         c for c in table.columns
-        if c not in fixed and "." not in c and c not in ("max_error", "peak_tau", "rms_tau",
-            "period", "peak_g_loaded", "peak_g_unloaded", "motor_torque_peak",
-            "motor_torque_rms", "motor_speed_peak")
-        and table[c].nunique(dropna=False) > 1
+        if c not in _FIGURE_COLUMNS and "." not in c and table[c].nunique(dropna=False) > 1
     ]  # fmt: skip
     if x is None:
-        if not params:
-            raise InputError("the sweep varies no parameter: nothing to plot against")
-        x = params[0]
+        numeric = [c for c in params if c != "seed" and np.issubdtype(table[c].dtype, np.number)]
+        if not numeric:
+            raise InputError("the sweep varies no numeric parameter: nothing to plot against")
+        x = max(numeric, key=lambda c: table[c].nunique())
     elif x not in table.columns:
         raise InputError(f"no parameter {x!r} in the table; its columns are {list(table.columns)}")
-    others = [p for p in params if p != x]
-    sizing = "motor_torque_peak" in table.columns
-    if sizing:
+    others = [p for p in params if p not in (x, "seed")]
+    if "motor_torque_peak" in table.columns:
         ys = [("motor_torque_peak", "peak motor torque [N m]"),
               ("motor_torque_rms", "RMS motor torque [N m]")]  # fmt: skip
     else:
         ys = [("max_error", "largest tracking error [rad]"), ("peak_tau", "peak torque [N m]")]
-    fig, axes = plt.subplots(1, len(ys), figsize=(11, 4), squeeze=False)
-    groups = table.groupby(others, dropna=False) if others else [((), table)]
+    fig, axes = plt.subplots(1, len(ys), figsize=(12, 4.2), squeeze=False)
+    ok = table[table["status"] == "ok"]
+    groups = ok.groupby(others, dropna=False) if others else [((), ok)]
     for key, part in groups:
         key = key if isinstance(key, tuple) else (key,)
         label = ", ".join(f"{o}={v}" for o, v in zip(others, key, strict=True)) or None
-        part = part.sort_values(x)
         for ax, (col, _) in zip(axes[0], ys, strict=True):
-            ok = part[part["status"] == "ok"]
-            ax.plot(ok[x], ok[col], marker="o", ms=3, label=label)
+            stats = part.groupby(x)[col].agg(["mean", "min", "max"]).sort_index()
+            (line,) = ax.plot(stats.index, stats["mean"], marker="o", ms=3, label=label)
+            if (stats["max"] > stats["min"]).any():
+                ax.fill_between(stats.index, stats["min"], stats["max"], alpha=0.2,
+                                color=line.get_color())  # fmt: skip
+    bad = table[table["status"] != "ok"]
     for ax, (col, name) in zip(axes[0], ys, strict=True):
         ax.set_xlabel(x)
         ax.set_ylabel(name)
-        values = table[col].to_numpy(dtype=float)
-        if np.nanmin(values, initial=np.inf) > 0:
+        values = ok[col].to_numpy(dtype=float)
+        if values.size and np.nanmin(values) > 0:
             ax.set_yscale("log")
-        bad = table[~table["status"].astype(str).str.startswith("ok")]
+        xs = _as_floats(table[x])
+        if xs is not None and np.nanmin(xs) > 0 and np.nanmax(xs) >= 10 * np.nanmin(xs):
+            ax.set_xscale("log")
         if len(bad):
-            ax.plot(bad[x], [np.nanmax(values, initial=1.0)] * len(bad), "rx", label="not ok")
+            top = float(np.nanmax(values)) if values.size else 1.0
+            ax.plot(bad[x], [top] * len(bad), "rx", label=f"not ok ({len(bad)})")
         ax.grid(alpha=0.3)
-    if others or len(table[~table["status"].astype(str).str.startswith("ok")]):
-        axes[0, -1].legend(fontsize=7)
-    fig.suptitle(f"sweep of {len(table)} runs")
+    _, labels = axes[0, -1].get_legend_handles_labels()
+    if labels:
+        axes[0, -1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    seeds = f", {table['seed'].nunique()} seeds each" if "seed" in params else ""
+    fig.suptitle(f"sweep of {len(table)} runs{seeds}")
     fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=110)
     return fig
+
+
+def _as_floats(column: Any) -> FloatArray | None:
+    """A column's values as floats, or None when they are not numbers."""
+    try:
+        return np.asarray(column, dtype=np.float64)
+    except (TypeError, ValueError):
+        return None
