@@ -10,8 +10,8 @@
      the batch at least matches it), when mujoco is installed (the ``bench`` extra).
    And the batched runs equal their sequential runs (largest difference).
 2. The notes' PID study as a sweep on the PUMA 560: encoder counts x DAC bits x bandwidth x
-   noise seeds (2 x 2 x 5 x 25), 1,000 runs of 10 s at 1 kHz, in this process, then on a
-   two-worker Dask
+   payload x noise seeds (2 x 2 x 5 x 2 x 25), 1,000 runs of 10 s at 1 kHz, in this process,
+   then on a two-worker Dask
    ``LocalCluster`` (target: under 5 minutes on two cores).
 
 Usage: ``python benchmarks/bench_batch.py [--quick]`` (``--quick``: shorter runs and a
@@ -176,6 +176,7 @@ def part2(quick: bool) -> None:
         "counts_per_rev": [32000, 320000],
         "dac_bits": [12, 14],
         "bandwidth": [5.0, 10.0, 15.0, 20.0, 25.0][: 2 if quick else 5],
+        "payload": [0.0, 1.0],
         "seed": list(range(seeds)),
     }
     runs = int(np.prod([len(v) for v in axes.values()]))
@@ -194,7 +195,7 @@ def part2(quick: bool) -> None:
     print(f"  Dask table equals the local one: {same}; runs ok: "
           f"{int((local.status == 'ok').sum())}/{runs}")  # fmt: skip
     worst = local.sort_values("max_error").tail(3)[
-        ["counts_per_rev", "dac_bits", "bandwidth", "max_error", "peak_tau"]
+        ["counts_per_rev", "dac_bits", "bandwidth", "payload", "max_error", "peak_tau"]
     ]
     print(worst.to_string(index=False))
 
