@@ -4,7 +4,9 @@ Modules: :mod:`pinmodel.spatial` (rotations, Euler angles, quaternions, transfor
 :mod:`pinmodel.dh` (DH tables and their file format), :mod:`pinmodel.urdf` (DH -> URDF),
 :mod:`pinmodel.robot` (the book's quantities on Pinocchio: :class:`Robot`),
 :mod:`pinmodel.reference` (the independent NumPy reference), :mod:`pinmodel.check`
-(cross-validation), :mod:`pinmodel.library` (the robot library), :mod:`pinmodel.cli`.
+(cross-validation), :mod:`pinmodel.library` (the robot library), :mod:`pinmodel.simulate`
+(a simulation run), :mod:`pinmodel.batch` (many runs in lockstep), :mod:`pinmodel.sweep`
+(parameter sweeps, on Dask too), :mod:`pinmodel.cli`.
 
 ``import pinmodel`` does not import Pinocchio: ``pinmodel.Robot`` is loaded on first use, so the
 NumPy reference stays independent of it.
