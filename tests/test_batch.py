@@ -11,6 +11,7 @@ call), compared to 1e-9.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from typing import Any
 
@@ -787,3 +788,16 @@ def test_a_huge_finite_state_is_not_called_non_finite(puma):
     result = simulate_batch(puma, duration=0.01, q0=q0, runs=1, check_step=False)
     assert seq.meta["stop_reason"] == result.meta[0]["stop_reason"]
     assert len(seq.t) == int(result.length[0])
+
+
+@pytest.mark.skipif(
+    os.environ.get("PINMODEL_THREADS") == "1",
+    reason="an OpenMP pool does not survive a fork (PINMODEL_THREADS=1: mutation testing)",
+)
+def test_two_threads_give_the_same_runs(puma, ref, gains):
+    pids = [PID(gains.Kp * s, gains.Ki, gains.Kd) for s in (0.5, 1.0, 1.5, 2.0)]
+    common = {"duration": 0.1, "dt": DT, "trajectory": ref}
+    one = simulate_batch(puma, controller=pids, **common)
+    two = simulate_batch(puma, controller=pids, threads=2, **common)
+    for name in ("q", "qd", "qdd", "tau"):
+        assert_array_equal(one.series[name], two.series[name])

@@ -513,3 +513,23 @@ def test_wrench_from_torques_of_a_frame():
     h = robot.wrench_from_torques(q, tau, frame="l2")
     assert_close(J.T @ h, tau, 1e-12, what="J^T h = tau")
     assert_close(h, np.linalg.pinv(J.T) @ tau, 1e-12, what="minimum norm")
+
+
+def test_batch_threads_follow_pinmodel_threads(monkeypatch):
+    """PINMODEL_THREADS caps Pinocchio's parallel batches (1: no OpenMP pool, fork-safe)."""
+    import os
+
+    from pinmodel.robot import _batch_threads
+
+    monkeypatch.delenv("PINMODEL_THREADS", raising=False)
+    assert _batch_threads() == max(1, min(len(os.sched_getaffinity(0)), 8))
+    monkeypatch.setenv("PINMODEL_THREADS", " 3 ")
+    assert _batch_threads() == 3
+    robot = Robot.load("puma560")
+    assert robot._threads() == 3
+    for bad in ("0", "-2", "two"):
+        monkeypatch.setenv("PINMODEL_THREADS", bad)
+        with pytest.raises(
+            InputError, match=f"PINMODEL_THREADS must be a positive integer; got '{bad}'"
+        ):
+            _batch_threads()

@@ -81,6 +81,20 @@ _FRAME_PRIORITY = {
 }
 
 
+def _batch_threads() -> int:
+    """The threads of Pinocchio's parallel batches (see ``Robot._threads``)."""
+    text = os.environ.get("PINMODEL_THREADS", "").strip()
+    if text:
+        try:
+            value = int(text)
+        except ValueError:
+            value = 0
+        if value < 1:
+            raise InputError(f"PINMODEL_THREADS must be a positive integer; got {text!r}")
+        return value
+    return max(1, min(len(os.sched_getaffinity(0)), 8))
+
+
 def _frame_ids(model: Any) -> dict[str, int]:
     """Frame name -> id, a link's frame first when names collide (in model order)."""
     best: dict[str, tuple[int, int]] = {}
@@ -1008,7 +1022,10 @@ class Robot:
         return tau
 
     def _threads(self) -> int:
-        return max(1, min(len(os.sched_getaffinity(0)), 8))
+        """Threads of Pinocchio's parallel batches: the usable cores (at most 8), or the
+        ``PINMODEL_THREADS`` environment variable (1: no thread pool, e.g. in a process that
+        forks, as mutation testing does: an OpenMP pool does not survive a fork)."""
+        return _batch_threads()
 
     def _get_pool(self, threads: int) -> Any:
         if self._pool is None or self._pool.size() < threads:
