@@ -194,6 +194,8 @@ def test_sweep_argument_errors():
         sweep(STUDY, sets=[{}], workers=2, scheduler="tcp://x:1")
     with pytest.raises(InputError, match="the list of parameter sets is empty"):
         sweep(STUDY, sets=[])
+    with pytest.raises(InputError, match="puma560 is a serial robot"):
+        sweep(Study("puma560", kind="sizing"), sets=[{"cycle_hz": 2.0}])
 
 
 SWEEP_FILE = """

@@ -577,7 +577,12 @@ def sweep(
         isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
     ):
         raise InputError(f"workers must be a positive integer; got {workers!r}")
-    _load(study.robot, study.allow_nonphysical)  # a bad robot fails here, once, clearly
+    robot = _load(study.robot, study.allow_nonphysical)  # a bad robot fails here, clearly
+    if study.kind == "sizing" and not getattr(robot, "closed_chain", False):
+        raise InputError(
+            f"a sizing study sizes a Delta's motors for the notes' cycle; {study.robot} is a "
+            "serial robot (sweep its simulations with kind='tracking')"
+        )
     chunks = [all_sets[i : i + batch_size] for i in range(0, len(all_sets), batch_size)]
     keep_runs = flag(keep_runs, "keep_runs")
     if workers is None and scheduler is None:
