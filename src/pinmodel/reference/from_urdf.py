@@ -297,7 +297,11 @@ def chain_from_urdf(
                 )
             )
         except ModelError as exc:
-            raise ModelError(f"{path}: joint {joint.name!r}: {exc}") from None
+            prefix = f"joint {joint.name!r}: "
+            text = str(exc)  # the joint's own checks name it already
+            raise ModelError(
+                f"{path}: {text if text.startswith(prefix) else prefix + text}"
+            ) from None
     _, T_tool = body_of[ee]  # body n: every moving joint is above ee
     return Chain(
         joints=tuple(joints),

@@ -322,10 +322,12 @@ def _check_geometry(owner: ET.Element, where: str, ck: _Checker) -> None:
             ck.numbers(shape, "scale", at, 3)
 
 
-def _check_material(material: ET.Element, where: str, ck: _Checker) -> None:
+def _check_material(
+    material: ET.Element, where: str, ck: _Checker, tag: str = "<material>"
+) -> None:
     color = material.find("color")
     if color is not None and color.get("rgba") is not None:
-        ck.numbers(color, "rgba", f"{where} <material>", 4)
+        ck.numbers(color, "rgba", f"{where} {tag}", 4)
 
 
 def _check_link(
@@ -640,7 +642,7 @@ def _validate(
         raise ck.error("<robot>", "no <link> elements (a robot needs at least one link)")
     links = set(link_elements)
     for index, element in _children(root, "material"):
-        _check_material(element, f"<material> #{index + 1}", ck)
+        _check_material(element, "robot", ck, tag=f"<material> #{index + 1}")
 
     # Joints: names, types, ends.
     joints: dict[str, _Joint] = {}
