@@ -194,9 +194,10 @@ def _resolve_mesh(
 
 def _check_texture(ref: str, mesh: Path, root: Path, where: str, link: str) -> None:
     text = ref.strip()
-    if text.startswith("#") or text.lower().startswith("data:"):
-        return  # a reference inside the file, or inline data
-    _refuse_form(text, f"{where}: mesh {mesh}", link, allow_package=False)
+    # Pinocchio's viewer reads every such text as a path relative to the mesh, "#id" and
+    # "data:..." included: each must stay inside the package ("data:" only looks like a URL)
+    if not text.lower().startswith("data:"):
+        _refuse_form(text, f"{where}: mesh {mesh}", link, allow_package=False)
     target = (mesh.parent / PurePosixPath(*_segments(text))).resolve()
     if not _inside(target, root):
         raise MeshSandboxError(
@@ -214,8 +215,11 @@ def _check_dae(mesh: Path, root: Path, where: str, link: str) -> None:
         raise URDFError(f"{where}: link {link!r}: cannot read {mesh}: {exc}") from None
     tree = _parse_xml(data, f"{where}: link {link!r}: {mesh}")
     for element in tree.iter():
-        tag = element.tag.rsplit("}", 1)[-1]
-        if tag in ("init_from", "ref") and element.text and element.text.strip():
+        # Pinocchio reads the text of any element whose full tag (its namespace included)
+        # contains "init_from": check at least those, and COLLADA 1.5's <ref>
+        tag = str(element.tag)
+        local = tag.rsplit("}", 1)[-1]
+        if ("init_from" in tag or local == "ref") and element.text and element.text.strip():
             _check_texture(element.text, mesh, root, where, link)
 
 
