@@ -913,3 +913,22 @@ def test_obstacle_distance_at_the_obstacle_and_messages(puma):
         with pytest.raises(InputError) as info:
             ObstacleDistance(puma, obstacle)
         assert str(info.value) == f"obstacle must be 3 finite numbers [m], got {shown}"
+
+
+def test_limit_shapes_that_do_not_broadcast_are_an_input_error():
+    from pinmodel.errors import InputError
+    from pinmodel.ik.objectives import JointLimitDistance
+
+    with pytest.raises(InputError, match="joint limits must have the same shape and upper > lower"):
+        JointLimitDistance(np.zeros(2), np.ones(3))
+
+
+def test_a_list_target_is_a_pair_and_a_ragged_one_an_input_error():
+    from pinmodel.errors import InputError
+    from pinmodel.ik import clik
+
+    p, R = clik._target([[0.1, 0.2, 0.3], np.eye(3)])
+    np.testing.assert_array_equal(p, [0.1, 0.2, 0.3])
+    np.testing.assert_array_equal(R, np.eye(3))
+    with pytest.raises(InputError, match=r"target must be a 4x4 transform or \(p, R\) of numbers"):
+        clik._target([[0.1, 0.2], [[1, 0], [0]]])

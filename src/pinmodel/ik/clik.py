@@ -90,11 +90,17 @@ def _renamed(old: str, old_value: Any, new: str, new_value: Any, default: Any) -
 
 def _target(target: Any) -> tuple[FloatArray, FloatArray]:
     """(p_d, R_d) from a 4x4 transform or a (p, R) pair, checked."""
-    if isinstance(target, tuple) and len(target) == 2:
-        p = np.asarray(target[0], dtype=np.float64)
-        R = np.asarray(target[1], dtype=np.float64)
+    if isinstance(target, tuple | list) and len(target) == 2:
+        try:
+            p = np.asarray(target[0], dtype=np.float64)
+            R = np.asarray(target[1], dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError("target must be a 4x4 transform or (p, R) of numbers") from None
     else:
-        T = np.asarray(target, dtype=np.float64)
+        try:
+            T = np.asarray(target, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError("target must be a 4x4 transform or (p, R) of numbers") from None
         if T.shape != (4, 4):
             raise InputError(f"target must be a 4x4 transform or (p, R), got shape {T.shape}")
         p, R = T[:3, 3].copy(), T[:3, :3].copy()

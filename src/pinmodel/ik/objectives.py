@@ -98,8 +98,10 @@ class JointLimitDistance:
     def __post_init__(self) -> None:
         self.lower = np.asarray(self.lower, dtype=np.float64)
         self.upper = np.asarray(self.upper, dtype=np.float64)
+        if self.lower.shape != self.upper.shape:
+            raise InputError("joint limits must have the same shape and upper > lower")
         span = self.upper - self.lower
-        if self.lower.shape != self.upper.shape or not np.all(span > 0):
+        if not np.all(span > 0):
             raise InputError("joint limits must have the same shape and upper > lower")
         self._mid = (self.upper + self.lower) / 2.0
         self._span = span
