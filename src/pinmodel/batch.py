@@ -54,12 +54,12 @@ from pinmodel import control as _control
 from pinmodel._inputs import flag
 from pinmodel.errors import InputError, ModelError
 from pinmodel.simulate import (
-    LIMIT_MODES,
     MAX_RESULT_BYTES,
     SimulationResult,
     _bytes,
     _nanmax,
     _progress,
+    _schedule,
     _ss,
 )
 
@@ -788,25 +788,9 @@ def simulate_batch(
             f"{integrator!r}" + (" (its step sizes differ per run: use simulate() run by run)"
                                  if integrator == "adaptive" else "")
         )  # fmt: skip
-    if limits not in LIMIT_MODES:
-        raise InputError(f"limits must be one of {', '.join(LIMIT_MODES)}; got {limits!r}")
-    for name, value in (("duration", duration), ("dt", dt)):
-        if not (isinstance(value, int | float) and not isinstance(value, bool)
-                and math.isfinite(value) and value > 0):  # fmt: skip
-            raise InputError(f"{name} must be a finite number > 0 [s], got {value!r}")
+    control_dt, every, _, steps = _schedule(limits, duration, dt, control_dt, refuse_bool=True)
     record = flag(record, "record")
     threads = _threads(threads)
-    control_dt = dt if control_dt is None else control_dt
-    ratio = control_dt / dt
-    if not (math.isfinite(ratio) and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) < 1e-6):
-        raise InputError(
-            f"control_dt ({control_dt!r} s) must be a positive multiple of dt ({dt!r} s)"
-        )
-    every = round(ratio)
-    steps_f = duration / dt
-    if steps_f < 0.5:
-        raise InputError(f"duration {duration!r} s is shorter than one step dt = {dt!r} s")
-    steps = round(steps_f)
     given = {
         "plant": plant, "trajectory": trajectory, "controller": controller, "encoder": encoder,
         "velocity_estimator": velocity_estimator, "actuator": actuator,

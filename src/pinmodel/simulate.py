@@ -339,6 +339,33 @@ def _progress(total: int, enabled: bool | None) -> Any:
     return tqdm(total=total, unit="step", leave=False, mininterval=0.5)
 
 
+def _schedule(
+    limits: str, duration: Any, dt: Any, control_dt: Any, *, refuse_bool: bool = False
+) -> tuple[float, int, float, int]:
+    """The checked timing of a run (the simulators' shared checks): (control_dt, integration
+    steps per control sample, duration / dt, steps). ``refuse_bool``: True is not 1 s."""
+    if limits not in LIMIT_MODES:
+        raise InputError(f"limits must be one of {', '.join(LIMIT_MODES)}; got {limits!r}")
+    for name, value in (("duration", duration), ("dt", dt)):
+        if not (
+            isinstance(value, (int, float))
+            and not (refuse_bool and isinstance(value, bool))
+            and math.isfinite(value)
+            and value > 0
+        ):
+            raise InputError(f"{name} must be a finite number > 0 [s], got {value!r}")
+    control_dt = dt if control_dt is None else control_dt
+    ratio = control_dt / dt
+    if not (math.isfinite(ratio) and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) < 1e-6):
+        raise InputError(
+            f"control_dt ({control_dt!r} s) must be a positive multiple of dt ({dt!r} s)"
+        )
+    steps_f = duration / dt
+    if steps_f < 0.5:
+        raise InputError(f"duration {duration!r} s is shorter than one step dt = {dt!r} s")
+    return control_dt, round(ratio), steps_f, round(steps_f)
+
+
 def simulate(
     robot: Any,
     *,
@@ -400,22 +427,7 @@ def simulate(
     """
     if integrator not in INTEGRATORS:
         raise InputError(f"integrator must be one of {', '.join(INTEGRATORS)}; got {integrator!r}")
-    if limits not in LIMIT_MODES:
-        raise InputError(f"limits must be one of {', '.join(LIMIT_MODES)}; got {limits!r}")
-    for name, value in (("duration", duration), ("dt", dt)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise InputError(f"{name} must be a finite number > 0 [s], got {value!r}")
-    control_dt = dt if control_dt is None else control_dt
-    ratio = control_dt / dt
-    if not (math.isfinite(ratio) and ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) < 1e-6):
-        raise InputError(
-            f"control_dt ({control_dt!r} s) must be a positive multiple of dt ({dt!r} s)"
-        )
-    every = round(ratio)
-    steps_f = duration / dt
-    if steps_f < 0.5:
-        raise InputError(f"duration {duration!r} s is shorter than one step dt = {dt!r} s")
-    steps = round(steps_f)
+    control_dt, every, steps_f, steps = _schedule(limits, duration, dt, control_dt)
     if controller is not None and torque is not None:
         raise InputError("give either a controller or an open-loop torque, not both")
     n = robot.n
