@@ -475,3 +475,29 @@ def test_pose_last_row_tolerance(tables):
     with pytest.raises(InputError) as excinfo:
         cf.puma560(table, T)
     assert message(excinfo) == "T: last row must be [0, 0, 0, 1], got [2e-12, 2e-12, 2e-12, 1.0]"
+
+
+@pytest.mark.parametrize("name", ["spherical_wrist", "anthropomorphic_wrist", "puma560"])
+def test_a_rotation_rounded_within_the_input_tolerance_is_solved(name, tables):
+    """R^T R = I holds to 1e-9 only (R[0, 1] off by 1.35e-9): accepted as a rotation, so it
+    must be solved, not reported unreachable by a verification at 1e-9 x scale; the caller's
+    array is left as it was."""
+    table = tables[name]
+    R = spatial.rot_z(0.3) @ spatial.rot_y(0.7)
+    R[0, 1] += 1.35e-9
+    assert spatial.is_rotation(R, tol=1e-9)
+    if name == "spherical_wrist":
+        target, given = R, R.copy()
+        result = cf.spherical_wrist(table, R)
+    else:
+        T = table.fk(np.array([0.3, -0.5, 0.4, 0.2, 0.6, -0.1]))
+        T[:3, :3] = R
+        target, given = T, T.copy()
+        result = getattr(cf, name)(table, T)
+    assert np.array_equal(target, given)
+    assert result.reachable, result.reason
+    assert result.solutions
+    for sol in result.solutions:
+        reached = table.fk(sol.q)
+        reached = reached[:3, :3] if name == "spherical_wrist" else reached
+        assert np.abs(reached - given).max() < 3e-9  # the rounding, not a wrong solution

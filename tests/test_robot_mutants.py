@@ -634,3 +634,123 @@ def test_inverse_dynamics_with_a_wrench_names_a_bad_qdd() -> None:
     robot = Robot.from_dh("two_link_planar")
     with pytest.raises(InputError, match=r"^qdd "):
         robot.inverse_dynamics(np.zeros(2), np.zeros(2), np.zeros(3), h_e=np.zeros(6))
+
+
+def _two_link_with_a_nonphysical_link_2() -> str:
+    """The library's two-link arm with link 2's yy moment made 1 (0 + 1 < 10: no body has
+    these moments); the arm moves about z only, so its dynamics are the physical table's."""
+    from pinmodel.library import resolve_dh
+
+    text = resolve_dh("two_link_planar").read_text(encoding="utf-8")
+    bad = text.replace(
+        "inertia = { xx = 0.0, yy = 10.0, zz = 10.0 }",
+        "inertia = { xx = 0.0, yy = 1.0, zz = 10.0 }",
+    )
+    assert bad != text
+    return bad
+
+
+def test_from_dh_passes_the_nonphysical_opt_in_and_names_the_table(rng) -> None:
+    import warnings
+
+    from pinmodel.dh import loads_dh
+    from pinmodel.errors import NonPhysicalInertiaWarning, URDFError
+
+    with pytest.warns(NonPhysicalInertiaWarning):
+        table = loads_dh(_two_link_with_a_nonphysical_link_2(), path="np.toml",
+                         allow_nonphysical=True)  # fmt: skip
+    with pytest.raises(URDFError) as info:
+        Robot.from_dh(table)  # a table holding them is refused without the opt-in
+    assert str(info.value) == (
+        "DH table two_link_planar: link 'link2' <inertial> <inertia>: inertia violates the "
+        "triangle inequality: principal moment 10 > sum of the other two 1 kg m^2 (no mass "
+        "distribution has these moments); to load published data as it is, pass "
+        "allow_nonphysical=True (--allow-nonphysical)"
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the table's loader has warned already: no second time
+        robot = Robot.from_dh(table, allow_nonphysical=True)
+    physical = Robot.from_dh("two_link_planar")
+    for q in rng.uniform(-3.0, 3.0, size=(3, 2)):
+        assert_close(robot.B(q), physical.B(q), 1e-12, 1e-12, what="B")
+
+
+def test_from_dh_with_gravity_uses_it() -> None:
+    robot = Robot.from_dh("two_link_planar", gravity=[0.0, 0.0, -9.81])  # g along -z0
+    assert robot.gravity.tolist() == [0.0, 0.0, -9.81]
+    assert robot.g(np.array([0.3, -0.4])) == pytest.approx([0.0, 0.0], abs=1e-12)  # planar arm
+
+
+_CHAIN = (
+    '<robot name="r"><link name="a"/><link name="b">{b}</link><link name="c">{c}</link>'
+    '<joint name="{j1}" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
+    '<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>'
+    '<joint name="j2" type="revolute"><parent link="b"/><child link="c"/>'
+    '<origin xyz="1 0 0"/><axis xyz="0 0 1"/>'
+    '<limit lower="-2" upper="2" effort="1" velocity="1"/></joint></robot>'
+)
+_BODY = (
+    '<inertial><mass value="1"/><origin xyz="0.5 0 0"/>'
+    '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>'
+)
+
+
+def test_a_link_frame_wins_over_a_joint_of_the_same_name() -> None:
+    """Joint 1 is named 'c', like the link after joint 2: 'c' designates the link, whose
+    origin is at (cos q1, sin q1, 0), not joint 1's frame at the base origin."""
+    robot = Robot.from_urdf_string(_CHAIN.format(b=_BODY, c=_BODY, j1="c"), ee="c")
+    q = np.array([0.7, -0.2])
+    T = robot.fk(q, frame="c")
+    assert T[:3, 3] == pytest.approx([math.cos(0.7), math.sin(0.7), 0.0], abs=1e-12)
+    assert robot.fk(q)[:3, 3] == pytest.approx(T[:3, 3], abs=1e-15)
+
+
+def test_a_singular_inertia_matrix_names_the_joint_that_moves_too_little() -> None:
+    # link c: a point mass on joint 2's axis, which joint 2 turns without inertia
+    point = (
+        '<inertial><mass value="1"/>'
+        '<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>'
+    )
+    with pytest.raises(ModelError) as info:
+        Robot.from_urdf_string(_CHAIN.format(b=_BODY, c=point, j1="j1"), ee="c")
+    assert str(info.value) == (
+        "<urdf text>: the inertia matrix B(q) is singular (smallest eigenvalue 0); joint 'j2' "
+        "moves too little inertia: give its links an <inertial> or the joint an armature"
+    )
+
+
+@pytest.mark.parametrize(
+    ("coulomb", "message"),
+    [
+        (([1.0, math.nan], [0.0, 0.0]), "F_s+ must be finite; F_s+[1] = nan"),
+        (
+            ([0.0, 0.0], "ab"),
+            "F_s- must be numeric (real numbers) with shape (2,) or (N, 2) [N m or N]; got "
+            "string data (str of dtype <U2)",
+        ),
+    ],
+)
+def test_coulomb_sides_are_named_in_their_errors(coulomb, message) -> None:
+    model = Robot.from_dh("two_link_planar").model
+    with pytest.raises(InputError) as info:
+        Robot(model.copy(), coulomb=coulomb)
+    assert str(info.value) == message
+
+
+def test_the_common_calls_skip_the_look_ups(monkeypatch: pytest.MonkeyPatch) -> None:
+    """J(q) of the end effector in the base frame and RNEA without a wrench go to Pinocchio
+    without a frame look-up, a keyword check or the checked path."""
+    import pinmodel.robot as robot_module
+
+    robot = Robot.from_dh("puma560")
+    q, qd, qdd = robot.random_q(seed=3), np.full(6, 0.3), np.full(6, -0.2)
+    J, tau = robot.J(q), robot.inverse_dynamics(q, qd, qdd)
+
+    def fail(*args, **kwargs):
+        raise AssertionError("a look-up or the checked path was taken")
+
+    monkeypatch.setattr(robot_module, "flag", fail)
+    monkeypatch.setattr(Robot, "_frame_id", fail)
+    monkeypatch.setattr(Robot, "_rnea_slow", fail)
+    assert np.array_equal(robot.J(q), J)
+    assert np.array_equal(robot.inverse_dynamics(q, qd, qdd), tau)

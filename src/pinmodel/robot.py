@@ -729,11 +729,10 @@ class Robot:
         return out
 
     # -- kinematics -------------------------------------------------------------------------
+    # The per-sample helpers below get q checked by _call (shape (n,), finite), and every
+    # joint kind a Robot accepts takes that q: Pinocchio has nothing left to refuse.
     def _fk_one(self, q: FloatArray, fid: int) -> FloatArray:
-        try:
-            _fk(self._model, self._data, self._config(q))
-        except ValueError as exc:
-            raise InputError(f"q: {exc}") from None
+        _fk(self._model, self._data, self._config(q))
         return _update_frame(self._model, self._data, fid).homogeneous
 
     def fk(self, q: ArrayLike, frame: str | None = None) -> FloatArray:
@@ -765,10 +764,7 @@ class Robot:
         return {name: self._data.oMf[i].homogeneous for name, i in self._frame_ids.items()}
 
     def _J_one(self, q: FloatArray, fid: int, rf: Any) -> FloatArray:
-        try:
-            J = _frame_jacobian(self._model, self._data, self._config(q), fid, rf)
-        except ValueError as exc:
-            raise InputError(f"q: {exc}") from None
+        J = _frame_jacobian(self._model, self._data, self._config(q), fid, rf)
         # eigenpy returns a one-column matrix as a 1-D array: J is (6, n) whatever n
         return J if J.ndim == 2 else J.reshape(6, self.n)
 
@@ -913,10 +909,7 @@ class Robot:
         return self._call(self._B_one, (q,), ("q",), (self.n, self.n), raw=_crba)
 
     def _B_one(self, q: FloatArray) -> FloatArray:
-        try:
-            return _crba(self._model, self._data, self._config(q))
-        except ValueError as exc:
-            raise InputError(f"q: {exc}") from None
+        return _crba(self._model, self._data, self._config(q))
 
     def g(self, q: ArrayLike) -> FloatArray:
         """Gravity torques g(q) = (dU/dq)^T (book eq. 7.39), shape (n,) or (N, n) [N m or N]."""
@@ -936,10 +929,7 @@ class Robot:
         return self._call(self._g_one, (q_arr,), ("q",), (self.n,))
 
     def _g_one(self, q: FloatArray) -> FloatArray:
-        try:
-            return _gravity(self._model, self._data, self._config(q))
-        except ValueError as exc:
-            raise InputError(f"q: {exc}") from None
+        return _gravity(self._model, self._data, self._config(q))
 
     def C(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """Coriolis and centrifugal matrix C(q, qd) from the Christoffel symbols (book eq.

@@ -268,19 +268,26 @@ def _as_finite(x: ArrayLike, shape: tuple[int, ...], name: str) -> FloatArray:
     return arr
 
 
-def _as_rotation(R: ArrayLike, name: str) -> FloatArray:
+def _as_rotation(R: ArrayLike, name: str) -> tuple[FloatArray, FloatArray]:
+    """R as given, checked (R^T R = I within 1e-9, det R > 0), and the nearest rotation
+    matrix U V^T of its SVD R = U S V^T (polar decomposition), which the closed forms solve:
+    their solutions are verified tighter than a rounded R's 1e-9."""
     arr = _as_finite(R, (3, 3), name)
     if not spatial.is_rotation(arr, tol=1e-9):
         raise InputError(f"{name}: expected a rotation matrix (R^T R = I, det R = +1), got {arr}")
-    return arr
+    U, _, Vt = np.linalg.svd(arr)
+    return arr, U @ Vt
 
 
-def _as_pose(T: ArrayLike, name: str = "T") -> FloatArray:
+def _as_pose(T: ArrayLike, name: str = "T") -> tuple[FloatArray, FloatArray]:
+    """T as given, checked, and T with the nearest rotation (see ``_as_rotation``)."""
     arr = _as_finite(T, (4, 4), name)
     if np.abs(arr[3] - [0.0, 0.0, 0.0, 1.0]).max() > 1e-12:
         raise InputError(f"{name}: last row must be [0, 0, 0, 1], got {arr[3].tolist()}")
-    _as_rotation(arr[:3, :3], f"{name}[:3, :3]")
-    return arr
+    exact = arr.copy()
+    exact[:3, :3] = _as_rotation(arr[:3, :3], f"{name}[:3, :3]")[1]
+    exact[3] = (0.0, 0.0, 0.0, 1.0)
+    return arr, exact
 
 
 def _cos_sin(angle: float) -> tuple[float, float]:
@@ -329,7 +336,7 @@ def _finish(
 ) -> IKResult:
     offsets = [row.offset for row in table.rows]
     lower, upper = table.lower, table.upper
-    tol = VERIFY_TOL * _length_scale(table)
+    tol = VERIFY_TOL * _length_scale(table) + residual.slack
     solutions = []
     dropped = 0
     for theta, branch in candidates:
@@ -359,12 +366,16 @@ def _finish(
 
 
 class _Residual:
-    """Largest entry of |T(q) - T_target| over the constrained entries."""
+    """Largest entry of |T(q) - T_target| over the constrained entries of the user's target;
+    ``slack`` is how far that target is from the exact one solved (a rounded rotation)."""
 
-    def __init__(self, target: FloatArray, rows: slice, cols: slice) -> None:
+    def __init__(
+        self, target: FloatArray, rows: slice, cols: slice, exact: FloatArray | None = None
+    ) -> None:
         self.target = target
         self.rows = rows
         self.cols = cols
+        self.slack = 0.0 if exact is None else self(exact)
 
     def __call__(self, T: FloatArray) -> float:
         diff = T[self.rows, self.cols] - self.target[self.rows, self.cols]
@@ -698,7 +709,9 @@ def spherical_wrist(table: Any, R: ArrayLike) -> IKResult:
 
     Args:
         table: The DH table.
-        R: End-effector orientation in the base frame, shape (3, 3).
+        R: End-effector orientation in the base frame, shape (3, 3); a matrix within 1e-9 of
+            orthonormal is solved as its nearest rotation matrix (polar decomposition), and
+            ``error`` is measured against R as given.
 
     Returns:
         The solutions; residual over the rotation matrix.
@@ -720,17 +733,17 @@ def spherical_wrist(table: Any, R: ArrayLike) -> IKResult:
             {"a": 0.0, "alpha": 0.0},
         ],
     )
-    R_be = _as_rotation(R, "R")
+    R_given, R_be = _as_rotation(R, "R")
     R_36 = table.T_base[:3, :3].T @ R_be @ table.T_tool[:3, :3].T
     wrist, note = _wrist(R_36, 1.0)
-    target = spatial.transform(R_be)
-    residual = _Residual(target, slice(0, 3), slice(0, 3))
+    target = spatial.transform(R_given)
+    residual = _Residual(target, slice(0, 3), slice(0, 3), spatial.transform(R_be))
     return _finish(table, func, wrist, residual, [note] if note else [])
 
 
 def _decoupled(table: DHTable, func: str, T: ArrayLike, arm_word: str) -> IKResult:
     """Kinematic decoupling (book sec. 2.12.2) for the two six-joint structures."""
-    T_be = _as_pose(T)
+    T_given, T_be = _as_pose(T)
     T_06 = spatial.transform_inverse(table.T_base) @ T_be @ spatial.transform_inverse(table.T_tool)
     rows = table.rows
     p_w = T_06[:3, 3] - rows[5].d * T_06[:3, 2]  # p_W = p_e - d6 a_e
@@ -750,7 +763,7 @@ def _decoupled(table: DHTable, func: str, T: ArrayLike, arm_word: str) -> IKResu
             candidates.append(((*theta_arm, *theta_wrist), f"{arm_name}, {wrist_name}"))
     if wrist_note:
         notes.append(wrist_note)
-    residual = _Residual(T_be, slice(0, 3), slice(0, 4))
+    residual = _Residual(T_given, slice(0, 3), slice(0, 4), T_be)
     return _finish(table, func, candidates, residual, notes)
 
 
@@ -779,7 +792,9 @@ def anthropomorphic_wrist(table: Any, T: ArrayLike) -> IKResult:
 
     Args:
         table: The DH table.
-        T: End-effector pose in the base frame, shape (4, 4).
+        T: End-effector pose in the base frame, shape (4, 4); a rotation part within 1e-9
+            of orthonormal is solved as its nearest rotation matrix (polar decomposition), and
+            ``error`` is measured against T as given.
 
     Returns:
         The solutions; residual over the position and the rotation matrix.
@@ -838,7 +853,9 @@ def puma560(table: Any, T: ArrayLike) -> IKResult:
 
     Args:
         table: The DH table (``pinmodel.load_dh("puma560")``), or a Robot built from it.
-        T: End-effector pose in the base frame, shape (4, 4).
+        T: End-effector pose in the base frame, shape (4, 4); a rotation part within 1e-9
+            of orthonormal is solved as its nearest rotation matrix (polar decomposition), and
+            ``error`` is measured against T as given.
 
     Returns:
         The solutions; residual over the position and the rotation matrix.
