@@ -51,6 +51,7 @@ _SUBMODULES = (
     "simulate",
     "spatial",
     "sweep",
+    "symbolic",
     "trajectory",
     "urdf",
     "viewer",
