@@ -57,7 +57,7 @@ smartquotes_action = "qe"
 # NumPy, the standard library and matplotlib in signatures stay plain text.
 nitpicky = True
 nitpick_ignore_regex = [
-    (r"py:.*", r"(numpy|np|collections\.abc|pathlib|os|enum|abc|typing|xml|matplotlib)\..+"),
+    (r"py:.*", r"(numpy|np|collections\.abc|pathlib|os|enum|abc|typing|xml|matplotlib|sympy)\..+"),
     (r"py:.*", r"(FloatArray|ArrayLike|NDArray)"),  # numpy.typing aliases of the signatures
     (r"py:class", r"Task"),  # pinmodel.diffkin.Task, a Literal alias (documented as data)
 ]

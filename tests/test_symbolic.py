@@ -399,3 +399,91 @@ def test_angles_that_are_quarter_turns_are_exact():
     model = derive("puma560", progress=False)
     assert not any(isinstance(a, sympy.Float) for a in model.T.atoms(sympy.Number))
     assert math.isclose(float(model.parameters["alpha1"]), math.pi / 2)
+
+
+# -- the command ------------------------------------------------------------------------------
+
+
+def test_cli_prints_the_closed_forms(capsys):
+    from pinmodel.cli import main
+
+    assert main(["symbolic", "two_link_planar"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[1:] == [
+        "B[1, 1] = 50*(cos(q2) + 4)",
+        "B[1, 2] = 5*(5*cos(q2) + 9/2)",
+        "B[2, 1] = 5*(5*cos(q2) + 9/2)",
+        "B[2, 2] = 245/2",
+        "C[1, 1] = -25*qd2*sin(q2)",
+        "C[1, 2] = -25*(qd1 + qd2)*sin(q2)",
+        "C[2, 1] = 25*qd1*sin(q2)",
+        "C[2, 2] = 0",
+        "g[1] = 981*(16*cos(q1) + 5*cos(q1 + q2))/20",
+        "g[2] = 981*cos(q1 + q2)/4",
+    ]
+    # the book's numbers: b22 = I_l2 + m_l2 l_2^2 + k_r2^2 I_m2 = 10 + 12.5 + 100 = 122.5
+
+
+def test_cli_writes_python_that_equals_the_facade(tmp_path, capsys):
+    from pinmodel.cli import main
+
+    out = tmp_path / "arm.py"
+    assert main(["symbolic", "two_link_planar", "--what", "B,g", "--python", "-o", str(out)]) == 0
+    assert "wrote" in capsys.readouterr().err
+    namespace: dict = {}
+    exec(out.read_text(encoding="utf-8"), namespace)
+    robot = Robot.from_dh("two_link_planar")
+    Q = robot.random_q(7, seed=4)
+    close(namespace["B"](Q), robot.B(Q), "B")
+    close(namespace["g"](Q), robot.g(Q), "g")
+    assert main(["symbolic", "two_link_planar", "--python", "-o", str(out)]) == 2  # no --force
+    assert "exists" in capsys.readouterr().err
+
+
+def test_cli_latex_with_symbols_and_base_parameters(capsys):
+    from pinmodel.cli import main
+
+    spec = "a1=l1,a2=l2,m1,m2,cx1=-l1/2,cx2=-l2/2,Izz1=I1zz,Izz2=I2zz,g0"
+    assert main(["symbolic", "two_link_lagrange", "--symbols", spec, "--latex"]) == 0
+    text = capsys.readouterr().out
+    assert r"\frac{l_{1} l_{2} m_{2} \dot{q}_{2} s_{2}}{2}" in text
+    assert main(["symbolic", "two_link_planar", "--what", "base"]) == 0
+    assert "beta[mcx2] = m2 + mcx2 = 25" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--what", "b"], "--what: unknown quantity 'b' (did you mean 'B'?)"),
+        (["--symbols", "a7"], "symbols: 'a7' is not a parameter of table 'two_link_planar'"),
+        (["--what", "base", "--c"], "--what base: the base parameters print as text or --latex"),
+        (["--symbols", "a1="], "--symbols 'a1=': expected NAME or NAME=EXPRESSION"),
+    ],
+)
+def test_cli_refuses_in_one_line(argv, message, capsys):
+    from pinmodel.cli import main
+
+    assert main(["symbolic", "two_link_planar", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"pinmodel symbolic: error: {message}")
+    assert err.count("\n") == 1
+
+
+def test_progress_line_only_when_asked_or_on_a_terminal(capsys):
+    derive("two_link_planar", progress=True).B  # noqa: B018
+    err = capsys.readouterr().err
+    assert "\r\x1b[Ksymbolic two_link_planar: B(q), term 1/22 (" in err
+    assert err.endswith("\r\x1b[K")  # the line is cleared when the quantity is done
+    derive("two_link_planar", progress=False).B  # noqa: B018
+    assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("simplify", ["none", "full"])
+def test_every_simplification_gives_the_same_forms(simplify):
+    default = derive("two_link_planar", ["m2"], progress=False)
+    other = derive("two_link_planar", ["m2"], simplify=simplify, progress=False)
+    for what in ("B", "C", "g"):
+        diff = (getattr(other, what) - getattr(default, what)).applyfunc(
+            lambda e: sympy.expand(sympy.expand_trig(e))
+        )
+        assert diff == sympy.zeros(*diff.shape), what

@@ -124,6 +124,88 @@ def _cmd_dh2urdf(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_symbolic(args: argparse.Namespace) -> int:
+    from pinmodel import symbolic  # a missing SymPy is one PinmodelError line
+    from pinmodel._files import atomic_output, check_output
+    from pinmodel.dh import load_dh
+
+    out = check_output(args.output, args.force) if args.output not in (None, "-") else None
+    table = load_dh(args.table, allow_nonphysical=args.allow_nonphysical)
+    what = [w.strip() for w in args.what.split(",") if w.strip()]
+    choices = (*symbolic.QUANTITIES, "base")
+    for w in what:
+        if w not in choices:
+            raise PinmodelError(
+                f"--what: unknown quantity {w!r}{did_you_mean(w, choices)}; choose from "
+                f"{', '.join(choices)}"
+            )
+    if not what:
+        raise PinmodelError(f"--what: give one or more of {', '.join(choices)}")
+    fmt = "latex" if args.latex else "python" if args.python else "c" if args.c else "text"
+    if "base" in what and fmt in ("python", "c"):
+        raise PinmodelError("--what base: the base parameters print as text or --latex, not code")
+    model = symbolic.derive(table, _parse_symbols(args.symbols), simplify=args.simplify)
+    text = _symbolic_text(model, what, fmt)
+    if out is None:
+        sys.stdout.write(text)
+    else:
+        with atomic_output(out, force=args.force) as tmp:
+            tmp.write_text(text, encoding="utf-8")
+        print(f"wrote {out} ({', '.join(what)} of {table.name}, {fmt})", file=sys.stderr)
+    return 0
+
+
+def _parse_symbols(text: str | None) -> Any:
+    """``--symbols``: ``dynamic``, ``a1,a2,m1`` or ``a1=l1,cx1=-l1/2`` (names or NAME=EXPR)."""
+    if text is None:
+        return None
+    items = [item.strip() for item in text.split(",") if item.strip()]
+    if not items:
+        raise PinmodelError("--symbols: give parameter names, e.g. --symbols a1,a2,m1")
+    if len(items) == 1 and items[0] in ("dynamic", "kinematic", "all"):
+        return items[0]
+    out: dict[str, str] = {}
+    for item in items:
+        name, eq, expr = item.partition("=")
+        out[name.strip()] = expr.strip() if eq else name.strip()
+        if eq and not expr.strip():
+            raise PinmodelError(f"--symbols {item!r}: expected NAME or NAME=EXPRESSION")
+    return out
+
+
+def _symbolic_text(model: Any, what: list[str], fmt: str) -> str:
+    if fmt == "python":
+        return str(model.to_python(what))
+    if fmt == "c":
+        return str(model.to_c(what))
+    if fmt == "latex":
+        parts = [model.to_latex(w) for w in what if w != "base"]
+        if "base" in what:
+            from pinmodel.symbolic._display import latex
+
+            base = model.base_parameters()
+            parts.append(r"\beta = " + latex(base.beta))
+        return "\n\n".join(parts) + "\n"
+    lines = [f"# {model.table.name}: {model!r}"]
+    for w in what:
+        if w == "base":
+            base = model.base_parameters()
+            lines.append(f"# base parameters ({len(base.names)} of {len(model.pi_names)}):")
+            for name, beta, value in zip(base.names, base.beta, base.values, strict=True):
+                lines.append(f"beta[{name}] = {beta} = {value}")
+            lines.append(f"# not identifiable on their own: {', '.join(base.dropped)}")
+            continue
+        M = model.quantity(w)
+        for r in range(M.rows):
+            for c in range(M.cols):
+                index = f"{r + 1}" if M.cols == 1 else f"{r + 1}, {c + 1}"
+                lines.append(f"{w}[{index}] = {M[r, c]}")
+        if w == "Y":
+            for name, value in zip(model.pi_names, model.pi, strict=True):
+                lines.append(f"pi[{name}] = {value}")
+    return "\n".join(lines) + "\n"
+
+
 def _parse_locks(items: list[str] | None) -> dict[str, float]:
     """``--lock JOINT[=VALUE]`` options as {joint: value} (value an expression, default 0)."""
     from pinmodel.dh.expr import ExpressionError, parse_expression
@@ -773,6 +855,44 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_allow_nonphysical(p)
     p.set_defaults(func=_cmd_view)
+
+    p = sub.add_parser(
+        "symbolic",
+        help="closed forms of a DH table: T, J, B, C, g, the regressor (text, LaTeX, NumPy, C)",
+        description="Derive the closed forms of a DH table exactly (SymPy; the 'symbolic' "
+        "extra),\nin the book's notation (c_12 = cos(q1 + q2)); entries indexed from 1.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="examples:\n"
+        "  pinmodel symbolic two_link_planar --what B,C,g\n"
+        "  pinmodel symbolic two_link_lagrange --symbols a1=l1,a2=l2,m1,m2,cx1=-l1/2 --latex\n"
+        "  pinmodel symbolic puma560 --what B,C,g --c -o puma560_dynamics.c\n"
+        "parameter names: a1, alpha1, d1 (revolute) or theta1 (prismatic), offset1; m1, cx1,\n"
+        "cy1, cz1 (centre of mass in DH frame 1), Ixx1 ... Izz1 (about it), Im1, kr1, Fv1, Fs1;\n"
+        "g0 (gravity's magnitude along its direction)",
+    )
+    p.add_argument("table", help="DH table file (.toml) or library robot name, e.g. puma560")
+    p.add_argument(
+        "--what", default="B,C,g",
+        help="comma-separated: T, J, J_A, B, C, g, tau, Y (with pi), base (base parameters); "
+        "default B,C,g",
+    )  # fmt: skip
+    p.add_argument(
+        "--symbols",
+        help="parameters kept as symbols: dynamic, kinematic, all, or names and NAME=EXPR "
+        "(a1,m2,cx1=-l1/2); default: every parameter a number",
+    )
+    form = p.add_mutually_exclusive_group()
+    form.add_argument("--latex", action="store_true", help="LaTeX, as the book prints it")
+    form.add_argument("--python", action="store_true", help="a NumPy module, vectorised")
+    form.add_argument("--c", action="store_true", help="C99 functions")
+    p.add_argument(
+        "--simplify", choices=("trig", "full", "none"), default="trig",
+        help="trig: exact canonical forms (default); full: then SymPy's simplify (slow); none",
+    )  # fmt: skip
+    p.add_argument("-o", "--output", help="output file (default: standard output)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing output file")
+    _add_allow_nonphysical(p)
+    p.set_defaults(func=_cmd_symbolic)
 
     p = sub.add_parser("info", help="print joints, DH rows, masses and limits of a robot")
     p.add_argument("robot", help=ROBOT_NAMES_HELP)

@@ -18,6 +18,7 @@ try:
 except ImportError as exc:  # pragma: no cover - the extra is missing
     raise PinmodelError("pinmodel.symbolic needs SymPy: pip install 'pinmodel[symbolic]'") from exc
 
+from pinmodel.symbolic._base import BaseParameters
 from pinmodel.symbolic._chain import GLOBAL_PARAMETERS, LINK_PARAMETERS, ROW_PARAMETERS
 from pinmodel.symbolic._model import QUANTITIES, SymbolicModel
 
@@ -26,6 +27,7 @@ __all__ = [
     "LINK_PARAMETERS",
     "QUANTITIES",
     "ROW_PARAMETERS",
+    "BaseParameters",
     "SymbolicModel",
     "derive",
 ]
@@ -50,7 +52,8 @@ def derive(
         symbols: Parameters kept as symbols: None (all numbers), ``"dynamic"``,
             ``"kinematic"``, ``"all"``, names (``["a1", "a2", "m1"]`` or ``"a1,a2,m1"``), or
             names mapped to expressions in new symbols (``{"cx1": "-l1/2"}``). Names: see
-            :data:`ROW_PARAMETERS`, :data:`LINK_PARAMETERS`, :data:`GLOBAL_PARAMETERS`.
+            ``ROW_PARAMETERS``, ``LINK_PARAMETERS``, ``GLOBAL_PARAMETERS`` (a1, alpha1, d1 or
+            theta1, offset1; m1, cx1, cy1, cz1, Ixx1 ... Izz1, Im1, kr1, Fv1, Fs1; g0).
         simplify: ``"trig"`` (default: exact canonical forms, sums of angles gathered),
             ``"full"`` (then SymPy's ``simplify``, slow on six joints) or ``"none"``.
         progress: A progress line on stderr; default when stderr is a terminal.

@@ -10,9 +10,10 @@ coefficients K_kj come out of the numbers of the table's kinematics; each is giv
 simplest fraction within 1e-9 of its value (they are sums of products of lengths and signs),
 and the decomposition is checked on fresh samples before it is returned.
 
-The preferred order keeps, per link, the inertia entries and first moments before the mass,
-m r_Cz and I_yy (as the classical regrouping of Khalil and Gautier does for revolute joints:
-the mass of link j goes into the parameters of the links before it).
+The preferred order keeps, per link, the inertia entries and first moments before I_yy, m r_Cz
+and the mass (as the classical regrouping of Khalil and Gautier does for revolute joints: the
+mass of link j goes into the parameters of the links before it), and a rotor's k_r^2 I_m last
+(it goes into the moment of its link about the joint axis when only their sum acts).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import sympy
 
 from pinmodel.errors import InputError, ModelError
 
-_ORDER = ("Ixx", "Ixy", "Ixz", "Iyz", "Izz", "mcx", "mcy", "Ia", "Iyy", "mcz", "m")
+_ORDER = ("Ixx", "Ixy", "Ixz", "Iyz", "Izz", "mcx", "mcy", "Iyy", "mcz", "m", "Ia")
 _KEEP_TOL = 1e-9
 _COEFF_TOL = 1e-9
 
@@ -39,7 +40,7 @@ class BaseParameters:
     Attributes:
         names: The kept entries of pi, one per base parameter.
         beta: The base parameters as expressions in the entries of pi (symbols named as
-            :attr:`SymbolicModel.pi_names`), a column of r entries.
+            :attr:`~pinmodel.symbolic.SymbolicModel.pi_names`), a column of r entries.
         values: beta with the model's parameter values (numbers or its symbols).
         Y: The base regressor Y_b (the kept columns of Y), n x r.
         index: Positions of the kept columns in pi.

@@ -183,7 +183,7 @@ class _Derivation:
         alg, Rb, pb = self.chain.alg, self.chain.R_base, self.chain.p_base
         zero, one = alg.ring.zero, alg.ring.one
         base = [[alg.const(Rb[r][c]) for c in range(3)] + [alg.const(pb[r])] for r in range(3)]
-        return _poly.matmul(alg, base + [[zero, zero, zero, one]], self.chain.T_e)
+        return _poly.matmul(alg, [*base, [zero, zero, zero, one]], self.chain.T_e)
 
     @property
     def _g_col(self) -> Matrix:
@@ -224,10 +224,9 @@ class SymbolicModel:
     al. 2009): T_b^e, J, J_A, B(q), C(q, qd), g(q), tau and the regressor Y(q, qd, qdd).
 
     Built with :func:`pinmodel.symbolic.derive`. Every quantity is derived exactly (rational
-    arithmetic in the polynomials of the c_i = cos q_i, s_i = sin q_i, see
-    :mod:`pinmodel.symbolic._poly`) on first use, then kept. The joint variables are the
-    symbols ``q``, ``qd``, ``qdd`` (``q1``, ``qd1``, ``qdd1``, ...), in the facade's meaning:
-    theta_i = q_i + offset_i for a revolute joint.
+    arithmetic in the polynomials of the c_i = cos q_i, s_i = sin q_i) on first use, then
+    kept. The joint variables are the symbols ``q``, ``qd``, ``qdd`` (``q1``, ``qd1``,
+    ``qdd1``, ...), in the facade's meaning: theta_i = q_i + offset_i for a revolute joint.
 
     Attributes:
         table: The DH table.
@@ -378,7 +377,7 @@ class SymbolicModel:
         return list(self._book._Y[3])
 
     def quantity(self, what: str) -> sympy.Matrix:
-        """A quantity by name (one of :data:`QUANTITIES`)."""
+        """A quantity by name (one of ``QUANTITIES``: T, J, J_A, B, C, g, tau, Y)."""
         if what not in QUANTITIES:
             from pinmodel.errors import did_you_mean
 
@@ -396,7 +395,7 @@ class SymbolicModel:
 
     def base_parameters(self, *, samples: int | None = None, seed: int = 0) -> Any:
         """The base parameters of the regressor: tau = Y pi = Y_b beta (see
-        :class:`~pinmodel.symbolic._base.BaseParameters`); the kinematics must be numbers."""
+        :class:`~pinmodel.symbolic.BaseParameters`); the kinematics must be numbers."""
         from pinmodel.symbolic._base import base_parameters
 
         return base_parameters(self, samples=samples, seed=seed)
@@ -425,7 +424,7 @@ class SymbolicModel:
         return "$$" + self.to_latex().replace("\n\n", r" \\quad ") + "$$"
 
     def numpy_function(self, what: str) -> Any:
-        """A NumPy function of a quantity, f(q[, qd[, qdd]], *, <symbols>), vectorised: q of
+        """A NumPy function of a quantity, ``f(q[, qd[, qdd]], *, <symbols>)``, vectorised: q of
         shape (N, n) gives a leading N. Its source is ``f.__source__``."""
         from pinmodel.symbolic._codegen import numpy_function
 
@@ -441,7 +440,10 @@ class SymbolicModel:
         return head + "".join("\n\n" + python_source(self, name) for name in names)
 
     def to_c(self, what: str | Sequence[str] = ("B", "C", "g")) -> str:
-        """A C99 file with one function per quantity (see :func:`_codegen.c_source`)."""
+        """A C99 file with one function per quantity, ``void pinmodel_<table>_<quantity>(const
+        double *q, [const double *qd, [const double *qdd,]] [const double *p,] double *out)``:
+        the entries row-major in ``out``, ``p`` the parameter symbols in the order of the
+        comment above each function."""
         from pinmodel.symbolic._codegen import C_PRELUDE, c_source
 
         names = [what] if isinstance(what, str) else list(what)
