@@ -158,7 +158,9 @@ def test_library_arms_with_dynamics_equal_the_facade(name):
     "name", ["three_link_planar", "anthropomorphic_arm", "spherical_wrist", "stanford"]
 )
 def test_book_arms_with_random_bodies_equal_the_facade(name):
-    compare_with_facade(with_dynamics(pinmodel.load_dh(name), seed=3))
+    model = compare_with_facade(with_dynamics(pinmodel.load_dh(name), seed=3))
+    if name == "stanford":  # sums beyond 100 terms are accumulated (Python's compiler depth)
+        assert "] += " in model.numpy_function("Y").__source__
 
 
 @pytest.mark.parametrize("convention", ["standard", "modified"])
@@ -363,6 +365,13 @@ def test_unknown_parameter_names_get_the_closest():
     with pytest.raises(InputError, match=r"^symbols: 'a11' is not a parameter of table "
                        r"'two_link_planar' \(did you mean 'a1'\?\)"):  # fmt: skip
         derive("two_link_planar", ["a11"])
+
+
+def test_symbols_of_another_type_are_refused():
+    with pytest.raises(InputError, match=r"^symbols must be None, 'dynamic'.*; got int$"):
+        derive("two_link_planar", 5)
+    with pytest.raises(InputError, match=r"^symbols: m1 must be given a name or an expression"):
+        derive("two_link_planar", {"m1": 2.0})
 
 
 def test_a_joint_variable_name_is_refused_as_a_symbol():

@@ -137,8 +137,13 @@ def parse_symbols(
     items: list[tuple[str, Any]]
     if isinstance(symbols, Mapping):
         items = list(symbols.items())
-    else:
+    elif isinstance(symbols, Sequence | set | frozenset):
         items = [(name, name) for name in symbols]
+    else:
+        raise InputError(
+            "symbols must be None, 'dynamic', 'kinematic', 'all', a list of parameter names or "
+            f"a mapping of names to expressions; got {type(symbols).__name__}"
+        )
     out: dict[str, sympy.Expr] = {}
     for name, value in items:
         if not isinstance(name, str) or name not in known:

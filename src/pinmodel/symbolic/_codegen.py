@@ -23,7 +23,7 @@ from sympy.printing.numpy import NumPyPrinter
 from pinmodel.errors import InputError
 
 
-def _poly_code(p: Any, names: tuple[str, ...], c: bool) -> str:
+def _poly_code(p: Any, names: tuple[str, ...], c: bool) -> list[str]:
     """A polynomial as code: the sum of its terms, float coefficients (17 digits), powers by
     ``**`` (Python) or products and ``pow`` (C)."""
     terms = []
@@ -43,8 +43,17 @@ def _poly_code(p: Any, names: tuple[str, ...], c: bool) -> str:
         else:
             body = "*".join([repr(abs(value)), *factors])
             terms.append(("-" if value < 0 else "+") + body)
+    return [_join(terms[k : k + _CHUNK]) for k in range(0, len(terms), _CHUNK)]
+
+
+def _join(terms: list[str]) -> str:
     text = " ".join(f"{t[0]} {t[1:]}" for t in terms)
     return text[2:] if text.startswith("+ ") else "-" + text[2:]
+
+
+_CHUNK = 100
+"""Terms per statement: a sum of thousands of terms on one line exceeds the depth of Python's
+compiler (a 7-joint arm's regressor), so longer sums are accumulated in statements of 100."""
 
 
 @dataclass
@@ -102,10 +111,13 @@ def _plan(model: Any, what: str) -> _Plan:
     return _Plan(matrix.rows, matrix.cols, [(str(t), e) for t, e in cse_temps], entries, params)
 
 
-def _entry(plan: _Plan, expr: Any, printer: Any, c: bool) -> str:
-    if plan.poly_names:
-        return _poly_code(expr, plan.poly_names, c)
-    return str(printer.doprint(expr))
+def _assign(plan: _Plan, target: str, expr: Any, printer: Any, c: bool) -> list[str]:
+    """The statements that set ``target`` to an entry (in chunks for a long polynomial)."""
+    end = ";" if c else ""
+    chunks = _poly_code(expr, plan.poly_names, c) if plan.poly_names else [printer.doprint(expr)]
+    lines = [f"    {target} = {chunks[0]}{end}"]
+    lines += [f"    {target} += {chunk}{end}" for chunk in chunks[1:]]
+    return lines
 
 
 _EXACT_INT = 2**53
@@ -151,7 +163,7 @@ def python_source(model: Any, what: str, name: str | None = None) -> str:
     lines.append(f"    out = numpy.zeros(batch + {shape!r})")
     for r, c, expr in entries:
         index = f"..., {r}" if plan.cols == 1 else f"..., {r}, {c}"
-        lines.append(f"    out[{index}] = {_entry(plan, expr, printer, False)}")
+        lines += _assign(plan, f"out[{index}]", expr, printer, False)
     lines.append("    return out")
     return "\n".join(lines) + "\n"
 
@@ -207,7 +219,7 @@ def c_source(model: Any, what: str, name: str | None = None) -> str:
         lines.append(f"    const double {sym} = {printer.doprint(expr)};")
     lines.append(f"    for (int k = 0; k < {size}; ++k) out[k] = 0.0;")
     for r, c, expr in entries:
-        lines.append(f"    out[{r * plan.cols + c}] = {_entry(plan, expr, printer, True)};")
+        lines += _assign(plan, f"out[{r * plan.cols + c}]", expr, printer, True)
     lines.append("}")
     return "\n".join(lines) + "\n"
 
