@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from _timing import best
 from pinmodel import control
 from pinmodel.batch import simulate_batch
 from pinmodel.library import example_robot
@@ -38,16 +39,6 @@ from pinmodel.sweep import Study, sweep
 from pinmodel.trajectory import Quintic
 
 DT = 1e-3
-
-
-def best(fn, repeat: int = 3) -> float:
-    """The best wall time of ``repeat`` calls [s]."""
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def ur5_parts(N: int, duration: float):

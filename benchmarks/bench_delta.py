@@ -10,24 +10,14 @@ Run: python benchmarks/bench_delta.py
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pinocchio as pin
 
+from _timing import best
 from pinmodel import control, trajectory
 from pinmodel.delta import Delta, sizing
 from pinmodel.delta.tracking import tracking_study
 from pinmodel.simulate import simulate
-
-
-def best(f, repeat: int = 5) -> float:  # type: ignore[no-untyped-def]
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def main() -> None:
@@ -39,11 +29,15 @@ def main() -> None:
     phi = rng.uniform(0, 2 * np.pi, n)
     P = np.column_stack([r * np.cos(phi), r * np.sin(phi), rng.uniform(cyl.z_bottom, cyl.z_top, n)])
     T = d.igm(P)
-    print(f"IGM of 1e5 points      {best(lambda: d.igm(P)) * 1e3:8.2f} ms   (target 50 ms)")
-    print(f"DGM of 1e5 points      {best(lambda: d.dgm(T)) * 1e3:8.2f} ms   (target 50 ms)")
+    print(
+        f"IGM of 1e5 points      {best(lambda: d.igm(P), repeat=5) * 1e3:8.2f} ms   (target 50 ms)"
+    )
+    print(
+        f"DGM of 1e5 points      {best(lambda: d.dgm(T), repeat=5) * 1e3:8.2f} ms   (target 50 ms)"
+    )
     m = 2000
     TD, TDD = rng.normal(size=(m, 3)), rng.normal(size=(m, 3))
-    t_id = best(lambda: d.inverse_dynamics(T[:m], TD, TDD)) / m
+    t_id = best(lambda: d.inverse_dynamics(T[:m], TD, TDD), repeat=5) / m
     mb = d.multibody
     q, v, a = mb.tree_state(T[:m], TD, TDD)
     t_rnea = best(lambda: [pin.rnea(mb.model, mb.data, q[k], v[k], a[k]) for k in range(m)]) / m

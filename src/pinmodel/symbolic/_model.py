@@ -425,7 +425,9 @@ class SymbolicModel:
 
     def numpy_function(self, what: str) -> Any:
         """A NumPy function of a quantity, ``f(q[, qd[, qdd]], *, <symbols>)``, vectorised: q of
-        shape (N, n) gives a leading N. Its source is ``f.__source__``."""
+        shape (N, n) gives a leading N. Its source is ``f.__source__``. It is meant for
+        batches (on one configuration every operation is a NumPy call: the facade, or the C
+        code of :meth:`to_c`, is faster there)."""
         from pinmodel.symbolic._codegen import numpy_function
 
         return numpy_function(self, what)
