@@ -263,7 +263,6 @@ def test_the_notes_two_link_arm_term_by_term():
     for got, expected, what in [(model.B, B, "B"), (model.C, C, "C"), (model.g, G, "g")]:
         diff = (got - expected).applyfunc(lambda e: sympy.expand(sympy.expand_trig(e)))
         assert diff == sympy.zeros(*expected.shape), what
-    assert model.B[1, 1] == sympy.factor_terms(b22) or sympy.expand(model.B[1, 1] - b22) == 0
 
 
 def test_latex_prints_the_book_notation():
@@ -323,6 +322,7 @@ def test_base_parameters_refuse_symbolic_kinematics():
 
 def test_generated_python_module_runs():
     model = derive("two_link_planar", ["m2"], progress=False)
+    assert [str(s) for s in model.free_symbols] == ["m2"]
     namespace: dict = {}
     exec(model.to_python(["B", "g"]), namespace)
     robot = Robot.from_dh("two_link_planar")

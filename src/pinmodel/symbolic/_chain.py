@@ -3,7 +3,8 @@
 The derivation follows the book step by step, each step exact in the algebra of
 :mod:`pinmodel.symbolic._poly`:
 
-* frames T_b^i = T_b^0 A_1^0 ... A_i^{i-1} (eq. 2.50, 2.52; Craig's modified form);
+* frames T_0^i = A_1^0 ... A_i^{i-1} (eq. 2.50, 2.52; Craig's modified form), in DH frame 0:
+  T_b^0 enters T_b^e, J and g_0 at the end;
 * the geometric Jacobian of a point, columns z_{j} x (p - p_{j}) and z_{j} (eq. 3.30),
   where joint j's axis is z and origin p of DH frame j - 1 (standard) or j (modified);
 * B(q) from each link's kinetic energy written linearly in its parameters about the link

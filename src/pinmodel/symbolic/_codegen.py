@@ -21,6 +21,7 @@ from sympy.printing.c import C99CodePrinter
 from sympy.printing.numpy import NumPyPrinter
 
 from pinmodel.errors import InputError
+from pinmodel.symbolic._display import plain_numbers
 
 
 def _poly_code(p: Any, names: tuple[str, ...], c: bool) -> list[str]:
@@ -77,8 +78,6 @@ def _plan(model: Any, what: str) -> _Plan:
     """The polynomial quantities are printed from their canonical polynomials in the angle
     generators (c_i = cos psi_i, s_i = sin psi_i computed once each: they are the common
     subexpressions); J_A, a rational function, goes through SymPy's ``cse``."""
-    if what not in _POLY and what != "J_A":
-        model.quantity(what)  # refuses the name, naming the quantities
     if what in _POLY:
         derivation = model._book
         polys = getattr(derivation, _POLY[what])
@@ -100,7 +99,7 @@ def _plan(model: Any, what: str) -> _Plan:
         entries = [(r, c, p) for r, row in enumerate(polys) for c, p in enumerate(row) if p]
         _check_names(params)
         return _Plan(len(polys), len(polys[0]), temps, entries, sorted(params), names)
-    matrix = model.quantity(what)
+    matrix = model.quantity(what)  # J_A; an unknown name is refused here, naming the quantities
     nonzero = [(r, c, _floats(matrix[r, c])) for r in range(matrix.rows)
                for c in range(matrix.cols) if matrix[r, c] != 0]  # fmt: skip
     cse_temps, reduced = sympy.cse([e for _, _, e in nonzero], symbols=sympy.numbered_symbols("x"))
@@ -120,19 +119,11 @@ def _assign(plan: _Plan, target: str, expr: Any, printer: Any, c: bool) -> list[
     return lines
 
 
-_EXACT_INT = 2**53
-
-
 def _floats(expr: sympy.Expr) -> sympy.Expr:
-    """``expr`` with its fractions (and integers beyond 2^53) as 17-digit floats: the code's
+    """``expr`` with every fraction (and integer beyond 2^53) as a 17-digit float: the code's
     arithmetic is float64 anyway, and a C literal or a NumPy scalar cannot hold a 40-digit
     integer."""
-    big = {
-        r: sympy.Float(r, 17)
-        for r in expr.atoms(sympy.Rational)
-        if r.q != 1 or abs(r.p) >= _EXACT_INT
-    }
-    return expr.xreplace(big) if big else expr
+    return plain_numbers(expr, max_denominator=1)
 
 
 def _check_names(names: list[str]) -> None:

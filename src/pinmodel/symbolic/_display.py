@@ -16,14 +16,15 @@ the search costs more than it gives there)."""
 _EXACT_DIGITS = 10**6
 
 
-def plain_numbers(expr: sympy.Expr) -> sympy.Expr:
-    """``expr`` with fractions of more than 6-digit denominators (or beyond 2^53) as 17-digit
-    floats: 5/11 and 245/2 stay exact, the 40-digit fractions of a generic number (a product
-    of decimals) become the float they are (which NumPy, lambdify and a reader can use)."""
+def plain_numbers(expr: sympy.Expr, max_denominator: int = _EXACT_DIGITS) -> sympy.Expr:
+    """``expr`` with fractions of denominators above ``max_denominator`` (default 10^6), and
+    numerators beyond 2^53, as 17-digit floats: 5/11 and 245/2 stay exact, the 40-digit
+    fractions of a generic number (a product of decimals) become the float they are (which
+    NumPy, lambdify and a reader can use)."""
     big = {
         r: sympy.Float(r, 17)
         for r in expr.atoms(sympy.Rational)
-        if r.q > _EXACT_DIGITS or abs(r.p) >= 2**53
+        if r.q > max_denominator or abs(r.p) >= 2**53
     }
     return expr.xreplace(big) if big else expr
 

@@ -456,7 +456,3 @@ class SymbolicModel:
         """The parameter symbols left in the model, sorted by name."""
         syms = {s for e in self.symbols.values() for s in e.free_symbols}
         return sorted(syms, key=str)
-
-    def subs_numbers(self, expr: sympy.Expr, values: Mapping[str, float]) -> sympy.Expr:
-        """``expr`` with the parameter symbols given numbers (name -> value)."""
-        return expr.xreplace({s: values[str(s)] for s in self.free_symbols if str(s) in values})

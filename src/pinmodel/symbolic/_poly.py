@@ -6,15 +6,14 @@ velocities and accelerations, and the symbolic parameters, with rational coeffic
 in sympy's sparse polynomial ring and reduced modulo s^2 + c^2 - 1 after each product, every
 quantity has one canonical form: identities such as c_1^2 + s_1^2 = 1 cancel exactly as they
 arise, and the expressions stay as small as the mechanics makes them, without a general
-simplifier. Constant angles that are not multiples of pi/2 (and symbolic ones) get a (cos, sin)
-pair of their own, reduced the same way.
+simplifier. A symbolic constant angle gets a (cos, sin) pair of its own, reduced the same way;
+a numeric one is an exact rational pair (see ``exact_cos_sin``).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
@@ -87,15 +86,6 @@ def exact_rotation(R: Any) -> list[list[sympy.Rational]]:
     I3 = sympy.eye(3)
     exact = (I3 - Ks).inv() * (I3 + Ks) * sympy.Matrix(F.astype(int).tolist())
     return [[sympy.Rational(exact[r, c]) for c in range(3)] for r in range(3)]
-
-
-@dataclass
-class TrigPair:
-    """The generators (c, s) of one angle and the angle they stand for."""
-
-    c: PolyElement
-    s: PolyElement
-    angle: sympy.Expr
 
 
 class Algebra:
