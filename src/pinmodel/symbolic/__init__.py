@@ -51,7 +51,10 @@ def derive(
             (``"two_link_planar"``) or a :class:`~pinmodel.Robot` built from a table.
         symbols: Parameters kept as symbols: None (all numbers), ``"dynamic"``,
             ``"kinematic"``, ``"all"``, names (``["a1", "a2", "m1"]`` or ``"a1,a2,m1"``), or
-            names mapped to expressions in new symbols (``{"cx1": "-l1/2"}``). Names: see
+            names mapped to expressions in new symbols (``{"cx1": "-l1/2"}``: numbers, names,
+            ``+ - * / ^``, sqrt, sin, cos, tan and pi, read by pinmodel's own parser, never
+            evaluated as Python; names that collide with the derivation or the generated code
+            are refused with the reason). Parameter names: see
             ``ROW_PARAMETERS``, ``LINK_PARAMETERS``, ``GLOBAL_PARAMETERS`` (a1, alpha1, d1 or
             theta1, offset1; m1, cx1, cy1, cz1, Ixx1 ... Izz1, Im1, kr1, Fv1, Fs1; g0).
         simplify: ``"trig"`` (default: exact canonical forms, sums of angles gathered),

@@ -30,7 +30,9 @@ import sympy
 from sympy.polys.rings import PolyElement
 
 from pinmodel.dh import Convention, DHTable
+from pinmodel.dh.expr import Evaluator, ExpressionError, parse_tree
 from pinmodel.errors import InputError, ModelError, did_you_mean
+from pinmodel.symbolic._names import symbol_name_problem
 from pinmodel.symbolic._poly import (
     Algebra,
     Matrix,
@@ -57,7 +59,6 @@ viscous F_v and Coulomb F_s friction."""
 GLOBAL_PARAMETERS = ("g0",)
 """``g0``: the magnitude of gravity [m/s^2], along the table's gravity direction."""
 
-_RESERVED = re.compile(r"^(q|qd|qdd)\d+$")
 _ROW_RE = re.compile(r"^([A-Za-z]+)(\d+)$")
 
 
@@ -122,11 +123,14 @@ def parse_symbols(
 
     ``symbols`` is None (every parameter a number), ``"dynamic"``, ``"kinematic"``, ``"all"``,
     a list of names (``["a1", "m2"]``), or a mapping of names to expressions in new symbols
-    (``{"cx1": "-l1/2"}``: link 1's centre of mass halfway along a link of length l1).
+    (``{"cx1": "-l1/2"}``: link 1's centre of mass halfway along a link of length l1). An
+    expression string is read by the project's own parser (:func:`parse_parameter`), never by
+    SymPy's ``sympify``, which runs Python; a SymPy expression is taken as it is.
 
     Raises:
-        InputError: an unknown name (with the closest one), a reserved symbol name (q1, qd1,
-            qdd1), or an expression sympy cannot read.
+        InputError: an unknown name (with the closest one), a symbol name that collides with
+            the derivation or the generated code (``_names.symbol_name_problem``), a new
+            symbol named like a parameter left a number, or an expression outside the grammar.
     """
     if symbols is None:
         return {}
@@ -153,12 +157,7 @@ def parse_symbols(
                 f"{did_you_mean(name, known)}; its parameters are {', '.join(known)}"
             )
         if isinstance(value, str):
-            try:
-                expr = sympy.sympify(value, locals=_symbol_locals(value), rational=True)
-            except (sympy.SympifyError, SyntaxError, TypeError) as exc:
-                raise InputError(
-                    f"symbols: {name} = {value!r} is not an expression: {exc}"
-                ) from None
+            expr = parse_parameter(value, f"symbols: {name} = {value!r}")
         elif isinstance(value, sympy.Expr):
             expr = value
         else:
@@ -166,25 +165,83 @@ def parse_symbols(
                 f"symbols: {name} must be given a name or an expression (a str or a sympy "
                 f"expression), got {type(value).__name__}"
             )
-        for sym in expr.free_symbols:
-            if _RESERVED.match(str(sym)):
+        for sym in sorted(expr.free_symbols, key=str):
+            problem = symbol_name_problem(str(sym))
+            if problem is not None:
                 raise InputError(
-                    f"symbols: {name} = {value!r} uses {sym}, the name of a joint variable; "
-                    "choose another symbol name"
+                    f"symbols: {name} = {value!r}: {str(sym)!r} cannot be a symbol name: "
+                    f"{problem}; choose another name"
                 )
         out[name] = expr
+    for name, expr in out.items():  # a new symbol named like a parameter kept a number
+        for sym in sorted(expr.free_symbols, key=str):
+            other = str(sym)
+            if other in known and other != name and out.get(other) != sym:
+                raise InputError(
+                    f"symbols: {name} = {expr} uses {other}, a parameter of table "
+                    f"{table.name!r} that is not kept as its own symbol; keep it too "
+                    f"({name}=..., {other}) or name the new symbol otherwise"
+                )
     return out
 
 
-def _symbol_locals(text: str) -> dict[str, sympy.Symbol]:
-    """Every identifier of ``text`` that is not a sympy function, as a real symbol (so that
-    ``"I1zz"`` or ``"gamma"`` reads as a symbol, not sympy's I or gamma function)."""
-    keep = {"pi", "sqrt", "sin", "cos", "tan", "Rational"}
-    return {
-        word: sympy.Symbol(word, real=True)
-        for word in re.findall(r"[A-Za-z_][A-Za-z0-9_]*", text)
-        if word not in keep
-    }
+_FUNCTIONS = {"sqrt": sympy.sqrt, "sin": sympy.sin, "cos": sympy.cos, "tan": sympy.tan}
+"""The functions a parameter expression may call."""
+MAX_EXPONENT = 32
+"""The largest |p| and q of a power's constant exponent p/q."""
+
+
+def parse_parameter(text: str, where: str) -> sympy.Expr:
+    """A parameter expression read by :func:`pinmodel.dh.expr.parse_tree` (numbers exact,
+    names as real symbols, pi, + - * / ^, sqrt, sin, cos, tan), built into SymPy node by node.
+
+    Raises:
+        InputError: outside the grammar, a division by zero, a power whose exponent is not a
+            constant p/q with |p|, q <= 32, or a number beyond float64's range; ``where``
+            starts the message.
+    """
+    try:
+        tree, _scale = parse_tree(text, names=True, functions=_FUNCTIONS)
+        expr = _Sympy(text)(tree)
+    except ExpressionError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    if expr.has(sympy.zoo, sympy.oo, -sympy.oo, sympy.nan):
+        raise InputError(f"{where}: the expression is not finite ({expr})")
+    return expr
+
+
+class _Sympy(Evaluator[sympy.Expr]):
+    """A tree as a SymPy expression: decimals exact (0.4318 is 2159/5000), names real."""
+
+    def number(self, literal: str) -> sympy.Expr:
+        _mantissa, _, exponent = literal.lower().partition("e")
+        if exponent and abs(int(exponent)) > 308:
+            raise ExpressionError(f"number {literal} is beyond float64's range in {self.text!r}")
+        return sympy.Rational(literal)
+
+    def pi(self) -> sympy.Expr:
+        return sympy.pi
+
+    def name(self, name: str) -> sympy.Expr:
+        return sympy.Symbol(name, real=True)
+
+    def call(self, function: str, argument: sympy.Expr) -> sympy.Expr:
+        return _FUNCTIONS[function](argument)
+
+    def divide(self, a: sympy.Expr, b: sympy.Expr) -> sympy.Expr:
+        if b.is_zero:
+            raise ExpressionError(f"division by zero in {self.text!r}")
+        return a / b
+
+    def power(self, a: sympy.Expr, b: sympy.Expr) -> sympy.Expr:
+        if not (b.is_Rational and abs(b.p) <= MAX_EXPONENT and b.q <= MAX_EXPONENT):
+            raise ExpressionError(
+                f"the exponent {b} in {self.text!r} must be a constant p/q with |p|, q <= "
+                f"{MAX_EXPONENT}"
+            )
+        if a.is_zero and b.is_negative:
+            raise ExpressionError(f"division by zero in {self.text!r}")
+        return a**b
 
 
 @dataclass

@@ -9,7 +9,6 @@ entries row-major.
 
 from __future__ import annotations
 
-import keyword
 import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,6 +21,7 @@ from sympy.printing.numpy import NumPyPrinter
 
 from pinmodel.errors import InputError
 from pinmodel.symbolic._display import plain_numbers
+from pinmodel.symbolic._names import TEMPORARY_PREFIX
 
 
 def _poly_code(p: Any, names: tuple[str, ...], c: bool) -> list[str]:
@@ -97,15 +97,15 @@ def _plan(model: Any, what: str) -> _Plan:
             else:
                 temps.append((names[k], _floats(value)))
         entries = [(r, c, p) for r, row in enumerate(polys) for c, p in enumerate(row) if p]
-        _check_names(params)
         return _Plan(len(polys), len(polys[0]), temps, entries, sorted(params), names)
     matrix = model.quantity(what)  # J_A; an unknown name is refused here, naming the quantities
     nonzero = [(r, c, _floats(matrix[r, c])) for r in range(matrix.rows)
                for c in range(matrix.cols) if matrix[r, c] != 0]  # fmt: skip
-    cse_temps, reduced = sympy.cse([e for _, _, e in nonzero], symbols=sympy.numbered_symbols("x"))
+    cse_temps, reduced = sympy.cse(
+        [e for _, _, e in nonzero], symbols=sympy.numbered_symbols(TEMPORARY_PREFIX)
+    )
     joint = {*model.q, *model.qd, *model.qdd}
     params = sorted(str(s) for s in matrix.free_symbols if s not in joint)
-    _check_names(params)
     entries = [(r, c, e) for (r, c, _), e in zip(nonzero, reduced, strict=True)]
     return _Plan(matrix.rows, matrix.cols, [(str(t), e) for t, e in cse_temps], entries, params)
 
@@ -124,12 +124,6 @@ def _floats(expr: sympy.Expr) -> sympy.Expr:
     arithmetic is float64 anyway, and a C literal or a NumPy scalar cannot hold a 40-digit
     integer."""
     return plain_numbers(expr, max_denominator=1)
-
-
-def _check_names(names: list[str]) -> None:
-    for name in names:
-        if not name.isidentifier() or keyword.iskeyword(name):
-            raise InputError(f"symbol {name!r} is not a valid argument name for generated code")
 
 
 def python_source(model: Any, what: str, name: str | None = None) -> str:
@@ -182,8 +176,9 @@ def c_source(model: Any, what: str, name: str | None = None) -> str:
     plan = _plan(model, what)
     args = model.arguments(what)
     params, temps, entries = plan.params, plan.temps, plan.entries
-    func = name or f"pinmodel_{model.table.name}_{what}"
-    if not func.isidentifier():
+    # a table name may hold '-', which C identifiers do not
+    func = name or f"pinmodel_{model.table.name.replace('-', '_')}_{what}"
+    if not (func.isascii() and func.isidentifier()):
         raise InputError(f"{func!r} is not a C identifier; give a name")
     printer = _CPrinter()
     sig = ", ".join(f"const double *{a}" for a in args)
