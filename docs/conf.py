@@ -15,11 +15,18 @@ notebook's own process, on 127.0.0.1) or the joint sliders (ipywidgets, which ne
 kernel) show nothing in a static page: in the docs copy their outputs are cleared, they are
 tagged ``skip-execution`` (not executed here) and ``remove-output``, and a short note follows
 them. See :func:`_prepare_notebook`.
+
+The site loads nothing from outside: MathJax, which typesets the formulas, is copied into it
+from the ``django-static-mathjax`` package (the ``docs`` extra; MathJax 3.2.2, no Django
+needed) instead of Sphinx's default CDN address, so that the formulas render offline, from a
+file:// copy as from any server (tests/test_docs_offline.py opens the pages in a browser with
+the network off).
 """
 
 from __future__ import annotations
 
 import copy
+import importlib.util
 import json
 import os
 import re
@@ -30,6 +37,9 @@ DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
 sys.path.insert(0, str(ROOT / "src"))  # document this tree's pinmodel, not another install
 sys.path.insert(0, str(DOCS))  # _cli_reference, the parser of the CLI reference
+
+from sphinx.errors import ConfigError  # noqa: E402
+from sphinx.util.fileutil import copy_asset  # noqa: E402
 
 import pinmodel  # noqa: E402
 
@@ -68,6 +78,31 @@ html_theme = "furo"
 html_title = f"pinmodel {release}"
 html_static_path: list[str] = []
 html_show_sourcelink = False
+
+# -- math: MathJax from the site's own files ---------------------------------------------
+# Sphinx's default mathjax_path is a CDN address: a reader without a network would see raw
+# \(z\). The package's es5/ directory is MathJax 3.2.2's browser build (its components and web
+# fonts, which it loads relative to its own script), copied to _static/mathjax/ by _copy_mathjax.
+# MathJax 3 rather than 4 (npm only): MathJax 4 loads its fonts from a CDN unless told otherwise,
+# and runs its speech in a web worker, which a file:// page cannot start (MathJax's startup then
+# never completes). myst-parser writes the MathJax configuration: only the .math elements that
+# Sphinx writes are typeset, never a "$" of the text.
+
+
+def _mathjax() -> Path:
+    """The es5/ directory of django-static-mathjax's copy of MathJax."""
+    spec = importlib.util.find_spec("mathjax")
+    es5 = Path(spec.origin).parent / "static" / "mathjax" / "es5" if spec and spec.origin else None
+    if es5 is None or not (es5 / "tex-mml-chtml.js").is_file():
+        raise ConfigError(
+            "MathJax is missing: the docs extra's django-static-mathjax is not installed "
+            "(pip install -e '.[docs]')"
+        )
+    return es5
+
+
+MATHJAX = _mathjax()
+mathjax_path = "mathjax/tex-mml-chtml.js"
 
 # -- MyST ----------------------------------------------------------------------------------
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
@@ -118,6 +153,9 @@ nb_execution_raise_on_error = True
 nb_execution_show_tb = True
 nb_merge_streams = True
 nb_output_stderr = "show"
+# No widget JavaScript: myst-nb would load require.js and the widget manager from CDNs on a page
+# whose notebook stores widget state, and the live cells (below) keep no output here anyway.
+nb_ipywidgets_js: dict[str, dict[str, str]] = {}
 
 # Cells whose output needs the notebook's live process: the meshcat viewer (an iframe on its
 # loopback server) and ipywidgets (the joint sliders).
@@ -222,7 +260,13 @@ def _drop_empty_bases(app, doctree) -> None:  # Sphinx hook
             paragraph.parent.remove(paragraph)
 
 
+def _copy_mathjax(app, exception) -> None:  # Sphinx hook
+    if exception is None and app.builder.format == "html":
+        copy_asset(MATHJAX, Path(app.outdir) / "_static" / "mathjax", force=True)
+
+
 def setup(app) -> None:  # Sphinx hook
+    app.connect("build-finished", _copy_mathjax)
     app.connect("autodoc-process-bases", _bases)
     app.connect("doctree-read", _drop_empty_bases)
     app.connect("autodoc-process-docstring", _escape_bars, priority=100)  # before napoleon

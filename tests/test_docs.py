@@ -4,14 +4,17 @@ pages say runs.
 * The build: ``python -m sphinx -W --keep-going -b html docs OUT`` in a subprocess (conf.py
   sets ``nitpicky``: every cross-reference must resolve), with the notebooks that
   tests/test_notebooks.py executes (tests/_notebook_run.py: one execution per session, handed
-  to the build through ``PINMODEL_DOCS_NOTEBOOKS``, so myst-nb executes nothing). A broken
-  cross-reference, a malformed docstring or a notebook output Sphinx cannot render fails the
-  test with Sphinx's messages.
+  to the build through ``PINMODEL_DOCS_NOTEBOOKS``, so myst-nb executes nothing), once per
+  session (:func:`build_site`; tests/test_docs_offline.py opens the same site in a browser). A
+  broken cross-reference, a malformed docstring or a notebook output Sphinx cannot render fails
+  the test with Sphinx's messages.
 * The pages' code: every ```` ```python ```` block of the pages listed in ``CODE_PAGES`` runs,
   in order, in one namespace per page, and where a ```` ```text ```` block follows it, what the
   block prints must be that text (``-0.`` read as ``0.``, NumPy's column padding ignored).
   Snippets of other libraries would be written as ```` ```py ```` and are not run.
-* The file formats page: its sweep files load, and its tables name every setting and parameter.
+* The file formats page: its sweep files load (the tracking studies on the PUMA 560, the sizing
+  study on a Delta) into the runs they announce, and its tables name every setting and
+  parameter.
 """
 
 from __future__ import annotations
@@ -69,26 +72,41 @@ def _normalise(text: str) -> str:
     return "\n".join(lines)
 
 
+_built: dict[str, Path | str] = {}
+"""The session's build: its output directory, or Sphinx's failure message."""
+
+
+def build_site(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The HTML site, built on the first call of the session; later calls (this module's
+    fixture, tests/test_docs_offline.py) return the same directory, or fail with the same
+    message."""
+    if "site" not in _built:
+        runs = executed_all(tmp_path_factory)  # executed once per session, shared with tests
+        notebooks = runs[0].executed.parent
+        out = tmp_path_factory.mktemp("docs_html")
+        doctrees = tmp_path_factory.mktemp("docs_doctrees")
+        env = {**os.environ, "PINMODEL_DOCS_NOTEBOOKS": str(notebooks)}
+        start = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html", "-q",
+             "-d", str(doctrees), str(DOCS), str(out)],
+            capture_output=True, text=True, env=env, cwd=ROOT, check=False,
+        )  # fmt: skip
+        seconds = time.perf_counter() - start
+        _built["site"] = (
+            out
+            if proc.returncode == 0
+            else f"sphinx-build exited {proc.returncode} after {seconds:.0f} s:\n{proc.stderr}"
+        )
+    site = _built["site"]
+    if isinstance(site, str):
+        pytest.fail(site, pytrace=False)
+    return site
+
+
 @pytest.fixture(scope="module")
 def built_site(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    runs = executed_all(tmp_path_factory)  # executed once per session, shared with the tests
-    notebooks = runs[0].executed.parent
-    out = tmp_path_factory.mktemp("docs_html")
-    doctrees = tmp_path_factory.mktemp("docs_doctrees")
-    env = {**os.environ, "PINMODEL_DOCS_NOTEBOOKS": str(notebooks)}
-    start = time.perf_counter()
-    proc = subprocess.run(
-        [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html", "-q",
-         "-d", str(doctrees), str(DOCS), str(out)],
-        capture_output=True, text=True, env=env, cwd=ROOT, check=False,
-    )  # fmt: skip
-    seconds = time.perf_counter() - start
-    if proc.returncode != 0:
-        pytest.fail(
-            f"sphinx-build exited {proc.returncode} after {seconds:.0f} s:\n{proc.stderr}",
-            pytrace=False,
-        )
-    return out
+    return build_site(tmp_path_factory)
 
 
 def test_docs_build_without_warnings(built_site: Path) -> None:
@@ -139,12 +157,16 @@ def test_formats_page_sweep_files(tmp_path: Path) -> None:
 
     section = _section((DOCS / "formats.md").read_text(encoding="utf-8"), "Sweep files")
     files = [code for language, code in _blocks(section) if language == "toml"]
-    assert len(files) == 2
+    assert len(files) == 3
     for k, text in enumerate(files):
         path = tmp_path / f"sweep{k}.toml"
         path.write_text(text, encoding="utf-8")
-        _, sets = load_sweep(path, "puma560")
-        assert sets
+        sizing = 'kind = "sizing"' in text
+        study, sets = load_sweep(path, "rl5_delta" if sizing else "puma560")
+        assert study.kind == ("sizing" if sizing else "tracking")
+        assert len(sets) == (8 if sizing else 40 if k == 0 else 2), (
+            f"block {k + 1}: {len(sets)} sets"
+        )
     named = set(re.findall(r"`([a-z_0-9]+)`", section))
     settings = {f for f in Study.__dataclass_fields__} - {"robot", "fixed", "reference"}
     for group, names in (
