@@ -675,7 +675,9 @@ def test_errors(puma, ref):
         batch(runs=2, duration=-1.0)
     with pytest.raises(InputError, match="trajectory: give one per run, or None"):
         batch(trajectory=[ref, None])
-    with pytest.raises(InputError, match="a controller is for 2 joints, but the plant has 6"):
+    with pytest.raises(
+        InputError, match="controller of run 0 is for 2 joints, but the plant has 6"
+    ):
         batch(runs=2, controller=PID(1.0, 0.0, 0.1, n=2))
 
 

@@ -84,11 +84,13 @@ def test_computed_torque_with_model_error(puma: Robot, rng: np.random.Generator)
 
 
 def test_computed_torque_closed_loop_is_the_linear_error_system(puma: Robot) -> None:
-    # With a perfect model and the torque held over a step, semi-implicit Euler of the PUMA
-    # under computed torque is semi-implicit Euler of e'' + Kd e' + Kp e = 0 for each joint.
+    # With a perfect model, semi-implicit Euler of the PUMA under computed torque is
+    # semi-implicit Euler of e'' + Kd e' + Kp e = 0 for each joint. That plant holds its
+    # friction at the start of the step, as the instantaneous law (no period) does; the
+    # sampled law (a period set) holds the friction's mean over the step instead, for a plant
+    # whose velocity moves within it (tests/test_computed_torque_convergence.py).
     Kp, Kd, dt = np.full(6, 400.0), np.full(6, 40.0), 1e-3
     ct = ComputedTorque(puma, Kp, Kd)
-    ct.reset(dt)
     q_d = np.array([0.3, -0.5, 0.4, 0.2, -0.3, 0.1])
     zero = np.zeros(6)
     q, qd = np.array([0.0, -0.3, 0.2, 0.0, 0.0, 0.0]), zero.copy()

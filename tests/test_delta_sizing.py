@@ -82,3 +82,97 @@ def test_gear_choice_refuses_bad_input(rl5, kw: dict, message: str) -> None:  # 
     d, cycle = rl5
     with pytest.raises(InputError, match=message):
         sizing.gear_choice(d, cycle=cycle, **kw)
+
+
+# -- the verdicts of size(): every rating met, each one exceeded, none given ---------------------
+LAB = dict(
+    arm_mass=0.3, arm_com=0.1, arm_inertia=1e-3, elbow_mass=0.05, forearm_mass=0.1,
+    platform_mass=0.2, rotor_inertia=1e-5, gear_ratio=10.0,
+)  # fmt: skip
+CYCLE = dict(
+    center=(0.0, 0.0, -0.55), travel=0.1, lift=0.02, loaded_g=3.0, unloaded_g=5.0,
+    cycle_hz=1.0, sample_hz=100.0,
+)  # fmt: skip
+
+
+def rated(ratings: MotorRatings) -> Delta:
+    return Delta(0.2, 0.05, 0.25, 0.6, ratings=ratings, **LAB)  # type: ignore[arg-type]
+
+
+@pytest.fixture(scope="module")
+def needs() -> tuple[float, float, float]:
+    """What the cycle asks of the motor, from the arm motion and torques themselves: max |tau|
+    / k_r, the RMS of tau / k_r (trapezoidal rule, as the figures are defined), k_r max
+    |theta_d| (motor side, ideal gear)."""
+    d = rated(MotorRatings())
+    cycle = sizing.plan_cycle(d, **CYCLE)  # type: ignore[arg-type]
+    tau = np.empty_like(cycle.theta)
+    for mask, m in ((cycle.loaded, 0.5), (~cycle.loaded, 0.0)):
+        tau[mask] = d.inverse_dynamics(
+            cycle.theta[mask], cycle.theta_d[mask], cycle.theta_dd[mask], payload=m
+        )
+    rms = np.sqrt(np.trapezoid(tau**2, cycle.t, axis=0) / cycle.period)
+    return (
+        float(np.abs(tau).max() / 10.0),
+        float(rms.max() / 10.0),
+        float(10.0 * np.abs(cycle.theta_d).max()),
+    )
+
+
+def test_without_ratings_a_sizing_judges_nothing(needs) -> None:  # type: ignore[no-untyped-def]
+    s = sizing.size(rated(MotorRatings()), payload=0.5, **CYCLE)  # type: ignore[arg-type]
+    assert s.fits is None
+    assert s.verdicts == []
+    peak, rms, speed = needs
+    assert_close(s.motor_torque_peak.max(), peak, 1e-12 * peak, what="peak / k_r")
+    assert_close(s.motor_torque_rms.max(), rms, 1e-9 * rms, what="RMS / k_r")
+    assert_close(s.motor_speed_peak.max(), speed, 1e-12 * speed, what="k_r max |theta_d|")
+
+
+def test_a_sizing_fits_only_when_every_rating_is_met(needs) -> None:  # type: ignore[no-untyped-def]
+    peak, rms, speed = needs
+    ample = dict(peak_torque=1.01 * peak, rated_torque=1.01 * rms, max_speed=1.01 * speed)
+    s = sizing.size(rated(MotorRatings(**ample)), payload=0.5, **CYCLE)  # type: ignore[arg-type]
+    assert s.fits is True
+    assert len(s.verdicts) == 3
+    assert all(v.endswith(": ok") for v in s.verdicts)
+    # each rating alone just below its need; the peak between the RMS and the peak torque, so
+    # that comparing the RMS torque with the peak rating would pass it
+    for name, short in (
+        ("peak_torque", 0.5 * (peak + rms)),
+        ("rated_torque", 0.99 * rms),
+        ("max_speed", 0.99 * speed),
+    ):
+        s = sizing.size(rated(MotorRatings(**{**ample, name: short})), payload=0.5, **CYCLE)  # type: ignore[arg-type]
+        assert s.fits is False, name
+        assert sum(v.endswith("EXCEEDED") for v in s.verdicts) == 1, s.verdicts
+    # one rating given and met is a fit; the others are not judged
+    s = sizing.size(rated(MotorRatings(max_speed=1.01 * speed)), payload=0.5, **CYCLE)  # type: ignore[arg-type]
+    assert s.fits is True
+    assert len(s.verdicts) == 1
+
+
+@pytest.mark.parametrize("name", ["peak_torque", "rated_torque", "max_speed"])
+def test_a_gear_option_fails_on_each_single_rating(rl5, name: str) -> None:  # type: ignore[no-untyped-def]
+    d, cycle = rl5
+    base = sizing.gear_choice(d, [55.0], cycle=cycle).options[0]
+    need = {
+        "peak_torque": base.motor_torque_peak.max(),
+        "rated_torque": base.motor_torque_rms.max(),
+        "max_speed": base.motor_speed_peak.max(),
+    }
+    ample = {k: 1.01 * v for k, v in need.items()}
+    ok = sizing.gear_choice(d, [55.0], cycle=cycle, ratings=MotorRatings(**ample)).options[0]
+    assert ok.fits is True
+    assert ok.verdict == "ok"
+    tight = MotorRatings(**{**ample, name: 0.99 * need[name]})
+    option = sizing.gear_choice(d, [55.0], cycle=cycle, ratings=tight).options[0]
+    assert option.fits is False
+    label = {"peak_torque": "peak torque", "rated_torque": "rated torque", "max_speed": "speed"}
+    assert option.verdict == f"exceeds {label[name]}"
+
+
+@pytest.mark.parametrize("cycle_hz", [0, 0.0, -1.0, float("nan")])
+def test_a_zero_or_bad_cycle_rate_is_refused(cycle_hz: float) -> None:
+    with pytest.raises(InputError, match=r"cycle_hz must be a finite number > 0, got"):
+        sizing.size(rated(MotorRatings()), **{**CYCLE, "cycle_hz": cycle_hz})  # type: ignore[arg-type]

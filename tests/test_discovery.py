@@ -147,3 +147,33 @@ def test_did_you_mean_prefers_a_case_match_and_takes_any_iterable() -> None:
     assert did_you_mean("puma650", iter(["puma560", "ur5"])) == " (did you mean 'puma560'?)"
     assert did_you_mean("zzz", ["puma560"]) == ""
     assert did_you_mean(3, ["puma560"]) == ""
+
+
+def test_every_robot_and_table_argument_completes_names(tmp_path: Path) -> None:
+    for command in ("info", "check", "simulate", "sweep", "view", "urdf2dh"):
+        assert "puma560 " in _complete(f"pinmodel {command} pum", tmp_path), command
+    for command in ("dh2urdf", "symbolic"):  # DH tables only: no URDF, no Delta
+        assert _complete(f"pinmodel {command} pum", tmp_path) == ["puma560 "], command
+        assert _complete(f"pinmodel {command} rl5", tmp_path) in ([], [""]), command
+
+
+def test_symbolic_what_completes_quantities_not_files(tmp_path: Path) -> None:
+    from pinmodel import symbolic
+    from pinmodel.cli import _SYMBOLIC_WHAT
+
+    assert (*symbolic.QUANTITIES, "base") == _SYMBOLIC_WHAT
+    assert set(_complete("pinmodel symbolic puma560 --what ", tmp_path)) == set(_SYMBOLIC_WHAT)
+    assert _complete("pinmodel symbolic puma560 --what B,C,t", tmp_path) == ["B,C,tau "]
+    # a quantity already in the list is not offered again
+    assert "B,C,B" not in _complete("pinmodel symbolic puma560 --what B,C,", tmp_path)
+    assert "B,C,g" in _complete("pinmodel symbolic puma560 --what B,C,", tmp_path)
+
+
+def test_file_options_complete_their_kind_of_file(tmp_path: Path, monkeypatch) -> None:
+    for name in ("sweep.toml", "run.npz", "notes.txt"):
+        (tmp_path / name).write_text("")
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "out"
+    out.mkdir()
+    assert _complete("pinmodel sweep puma560 --config s", out / "..") == ["sweep.toml "]
+    assert _complete("pinmodel view puma560 --trajectory r", out / "..") == ["run.npz "]

@@ -274,6 +274,9 @@ def test_dh_expression_units():
     assert parse_expression("pi/2", angle=True) == math.pi / 2
 
 
+ALLOWED = " (allowed: numbers, pi, + - * / and parentheses)"
+
+
 @pytest.mark.parametrize(
     ("text", "angle", "message"),
     [
@@ -283,12 +286,12 @@ def test_dh_expression_units():
         ("1 deg", False, "unit 'deg' is only allowed on angles, got '1 deg'"),
         ("", False, "empty expression ''"),
         ("deg", True, "empty expression 'deg'"),
-        ("pi pi", False, "unexpected 'pi' at position 4 in 'pi pi' (allowed: numbers, pi, + - * / and parentheses)"),
+        ("pi pi", False, "unexpected 'pi' at position 4 in 'pi pi'" + ALLOWED),
         ("1e400", False, "expression '1e400' is not finite"),
         ("2 $x", False, "unexpected character '$' at position 3 in '2 $x'"),
-        ("*2", False, "unexpected '*' at position 1 in '*2' (allowed: numbers, pi, + - * / and parentheses)"),
-        ("2^3", False, "unexpected '^' at position 2 in '2^3' (allowed: numbers, pi, + - * / and parentheses)"),
-        ("l1/2", False, "unexpected 'l1' at position 1 in 'l1/2' (allowed: numbers, pi, + - * / and parentheses)"),
+        ("*2", False, "unexpected '*' at position 1 in '*2'" + ALLOWED),
+        ("2^3", False, "unexpected '^' at position 2 in '2^3'" + ALLOWED),
+        ("l1/2", False, "unexpected 'l1' at position 1 in 'l1/2'" + ALLOWED),
         ("(" * 60 + "1" + ")" * 60, False, "expression nested deeper than 50 levels"),
         ("-" * 60 + "1", False, "expression nested deeper than 50 levels"),
         ("1+" * 600 + "1", False, "expression of 1201 characters (at most 1000)"),

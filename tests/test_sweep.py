@@ -98,10 +98,13 @@ def test_a_diverging_run_is_a_row_not_an_error():
     assert table["kp"][0] == 1e9
 
 
-def test_a_set_that_cannot_be_built_says_why():
-    rows = run_sets(STUDY, [{"kp": [1.0, 2.0]}, {"bandwidth": 10.0}])
-    assert rows[0]["status"] == "error: kp has 2 values, but the robot has 6 joints"
-    assert rows[1]["status"] == "ok"
+def test_a_set_that_cannot_be_built_is_refused_before_any_run():
+    with pytest.raises(InputError) as info:
+        run_sets(STUDY, [{"bandwidth": 10.0}, {"kp": [1.0, 2.0]}])
+    assert str(info.value) == (
+        "run 1 (kp=[1.0, 2.0]): kp has 2 values, but puma560 has 6 joints: expected a finite "
+        "number >= 0 or a list of 6, one per joint [N m/rad]"
+    )
 
 
 def test_payload_and_model_payload_change_the_runs():
@@ -168,11 +171,12 @@ def test_delta_tracking_runs_one_by_one_and_equal_simulate():
         ({"robot": 3}, "study robot must be a robot name or file"),
         ({"controller": "lqr"}, "study controller must be one of pid, pd-gravity"),
         ({"duration": -1.0}, r"study duration must be finite and > 0 \[s\]"),
-        ({"q1": "0,1"}, "study q1 must be a list of numbers"),
+        ({"q1": {"a": 1}}, "study q1 must be a list of numbers or angles"),
+        ({"q1": "0;1"}, "study q1: unexpected character ';'"),
         ({"fixed": {"gain": 3}}, "study fixed: unknown parameter 'gain'; the parameters are"),
         ({"fixed": {"dac_bits": 12.5}}, "dac_bits must be a whole number"),
         ({"fixed": {"payload": -1}}, "payload must be >= 0"),
-        ({"fixed": {"tau_max": [1, "x"]}}, "tau_max must be a list of finite numbers"),
+        ({"fixed": {"tau_max": [1, "x"]}}, "tau_max must be a finite number > 0 or a list"),
     ],
 )
 def test_study_errors(kwargs, message):
@@ -186,7 +190,7 @@ def test_sweep_argument_errors():
         sweep(STUDY)
     with pytest.raises(InputError, match="give a list of parameter sets as sets="):
         sweep(STUDY, [{"payload": 1.0}])
-    with pytest.raises(InputError, match="set 1: unknown parameter 'cpr'"):
+    with pytest.raises(InputError, match=r"run 1 \(cpr=3\): unknown parameter 'cpr'"):
         sweep(STUDY, sets=[{}, {"cpr": 3}])
     with pytest.raises(InputError, match="batch_size must be a positive integer"):
         sweep(STUDY, sets=[{}], batch_size=0)
@@ -227,11 +231,11 @@ def test_sweep_file_reads_study_fixed_and_grid(tmp_path):
         ("[stdy]\n", "unknown section 'stdy'"),
         ("[study]\nduraton = 1\n[grid]\npayload = [1]\n", "unknown setting 'duraton'"),
         ("[study]\nduration = 'long'\n[grid]\npayload = [1]\n", "study duration must be a number"),
-        ("[grid]\npayload = 1\n", r"\[grid\] payload must be a list of values"),
+        ("[grid]\npayload = 1\n", r"\[grid\] payload must be a non-empty list of values"),
         ("[grid]\npayload = [1]\n[[sets]]\npayload = 1\n", "either a \\[grid\\]"),
         ("[study]\n", "either a \\[grid\\]"),
         ("[grid\n", "not valid TOML"),
-        ("[[sets]]\npayload = 'x'\n", "set 0: payload must be a finite number"),
+        ("[[sets]]\npayload = 'x'\n", r"\[\[sets\]\] run 0 \(payload='x'\): payload must be a"),
     ],
 )
 def test_sweep_file_errors(tmp_path, text, message):
@@ -266,7 +270,7 @@ def test_cli_sweep_writes_parquet_csv_and_plot(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["-o", "r.txt"], "the table is written as .parquet or .csv"),
+        (["-o", "r.txt"], "as .parquet or .csv"),
         (["-o", "nodir/r.csv"], "no such directory"),
         (["-o", "r.csv", "--plot", "p.bmp"], "format 'bmp' is not supported"),
         (["-o", "r.csv", "--batch-size", "0"], "--batch-size"),
@@ -285,10 +289,10 @@ def test_cli_sweep_errors_are_one_line(tmp_path, monkeypatch, capsys, extra, mes
 
 
 def test_keep_runs_returns_each_runs_series():
-    sets = [{"counts_per_rev": 32000}, {"kp": [1.0] * 5}]
+    sets = [{"counts_per_rev": 32000}, {"kp": [1.0] * 6}]
     table, runs = sweep(STUDY, sets=sets, keep_runs=True, progress=False)
-    assert table["status"][1].startswith("error: kp has 5 values")
-    assert runs[1] is None
+    assert len(runs) == 2
+    assert runs[1].q.shape == (301, 6)
     res, _ = _by_hand({"counts_per_rev": 32000, "dac_bits": 0, "bandwidth": 20.0})
     np.testing.assert_array_equal(runs[0].q, res.q)
     np.testing.assert_array_equal(runs[0].tau, res.tau)

@@ -375,7 +375,8 @@ def test_symbols_of_another_type_are_refused():
 
 
 def test_a_joint_variable_name_is_refused_as_a_symbol():
-    with pytest.raises(InputError, match=".q1. cannot be a symbol name: it is the name of a joint variable"):
+    joint = r"'q1' cannot be a symbol name: it is the name of a joint variable"
+    with pytest.raises(InputError, match=joint):
         derive("two_link_planar", {"a1": "q1 + 1"})
 
 

@@ -186,6 +186,20 @@ def describe_model(robot: Any) -> str:
     return "\n".join(lines + _configurations(robot.configurations, revolute))
 
 
+def _ratings(r: Any) -> str:
+    """A Delta's motor ratings at the motor shaft, or why there are none."""
+    given = [
+        f"{label} {value:.4g} {unit}"
+        for label, value, unit in (
+            ("peak", r.peak_torque, "N m"),
+            ("rated", r.rated_torque, "N m"),
+            ("max speed", None if r.max_speed is None else r.max_speed * 30 / math.pi, "rpm"),
+        )
+        if value is not None
+    ]
+    return ", ".join(given) + " (motor side)" if given else "none given (no sizing verdict)"
+
+
 def describe_delta(delta: Any) -> str:
     g, m = delta.geometry, delta.masses
     cyl = delta.largest_cylinder(levels=160, rays=36)
@@ -209,7 +223,12 @@ def describe_delta(delta: Any) -> str:
         f"  forearm mass       {_fmt(m.forearm_mass)} kg     "
         f"platform mass     {_fmt(m.platform_mass)} kg",
         f"  rotor inertia I_m  {_fmt(m.rotor_inertia)} kg m^2 gear ratio k_r   {_fmt(m.gear_ratio)}"
-        f"   (armature k_r^2 I_m = {m.armature:.4g} kg m^2)",
+        + (
+            f"   (armature k_r^2 I_m = {m.armature:.4g} kg m^2)"
+            if m.rotor_inertia
+            else "   (no rotor data: no armature)"
+        ),
+        f"  motor ratings      {_ratings(delta.ratings)}",
         f"  friction F_v, F_s  {m.friction.viscous:g} N m s/rad, {m.friction.coulomb:g} N m"
         f"      simplified-model ratio {m.forearm_ratio:.4g}",
         "",

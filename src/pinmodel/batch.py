@@ -61,6 +61,9 @@ from pinmodel.simulate import (
     _progress,
     _schedule,
     _ss,
+    check_actuator,
+    check_controller,
+    check_trajectory,
 )
 
 __all__ = ["BATCH_INTEGRATORS", "BatchResult", "simulate_batch"]
@@ -342,11 +345,13 @@ class _Models:
         out = np.empty((Q.shape[0], self.n))
         for pool, idx in self.groups:
             if idx is None:
-                out[:] = pin.rneaInParallel(self.threads, pool, self.config(Q).T, QD.T, QDD.T).T
+                tau = pin.rneaInParallel(self.threads, pool, self.config(Q).T, QD.T, QDD.T)
+                out[:] = np.reshape(tau, (self.n, -1)).T  # n = 1: Pinocchio gives (R,)
             else:
-                out[idx] = pin.rneaInParallel(
+                tau = pin.rneaInParallel(
                     self.threads, pool, self.config(Q[idx]).T, QD[idx].T, QDD[idx].T
-                ).T
+                )
+                out[idx] = np.reshape(tau, (self.n, -1)).T
         return out
 
     def g(self, Q: FloatArray) -> FloatArray:
@@ -358,7 +363,8 @@ class _Models:
 class _PerRun:
     """Any controller (or feed-forward) called run by run on its own copy."""
 
-    def __init__(self, parts: list[Any], n: int) -> None:
+    def __init__(self, parts: list[Any], n: int, what: str = "controller") -> None:
+        self.what = what
         seen: set[int] = set()
         self.parts = []
         for part in parts:
@@ -371,7 +377,14 @@ class _PerRun:
     def __call__(self, t: float, *columns: FloatArray) -> FloatArray:
         out = np.empty_like(columns[0])
         for i, part in enumerate(self.parts):
-            out[i] = self.zero if part is None else part(t, *(c[i] for c in columns))
+            value = self.zero if part is None else part(t, *(c[i] for c in columns))
+            try:
+                out[i] = value
+            except (TypeError, ValueError):
+                raise InputError(
+                    f"the {self.what} of run {i} returned shape {np.shape(value)} at t = {t:g} "
+                    f"s; expected {self.zero.shape[0]} torques, shape {self.zero.shape}"
+                ) from None
         return out
 
 
@@ -407,7 +420,7 @@ def _feedforward(ffs: list[Any], R: int, n: int, threads: int, shared_ref: bool)
                 return lambda t, Q, QD, Q_d, QD_d, QDD_d: models.g(Q_d if use_desired else Q)
         else:
             return lambda t, Q, QD, Q_d, QD_d, QDD_d: models.rnea(Q_d, QD_d, QDD_d)
-    return _PerRun(ffs, n)
+    return _PerRun(ffs, n, "feed-forward")
 
 
 class _TabulatedBatch:
@@ -505,13 +518,19 @@ class _ComputedTorqueBatch:
         self.Kp = _stack(ctrls, "Kp", n, 0.0)
         self.Kd = _stack(ctrls, "Kd", n, 0.0)
         self.models = _Models([c.robot for c in ctrls], threads)
+        m = self.models  # the sampled law's friction mean over the period, as ComputedTorque
+        self.law = (m.F_v, m.F_s, m.dF_s) if m.viscous or m.coulomb else None
+        self.dt = ctrls[0].dt
 
     def __call__(self, t: float, Q: FloatArray, QD: FloatArray, Q_d: FloatArray,
                  QD_d: FloatArray, QDD_d: FloatArray) -> FloatArray:  # fmt: skip
         y = self.Kp * (Q_d - Q)
         y += self.Kd * (QD_d - QD)
         y += QDD_d
-        return self.models.rnea(Q, QD, y)
+        tau = self.models.rnea(Q, QD, y)
+        if self.law is not None and self.dt is not None:
+            tau += _control._friction_hold_correction(self.law, QD, y, self.dt)
+        return tau
 
 
 def _controllers(
@@ -520,9 +539,12 @@ def _controllers(
     """The vectorised form of R controllers (reset with the control period), or None."""
     if all(c is None for c in ctrls):
         return None
-    for c in {id(c): c for c in ctrls if c is not None}.values():
-        if getattr(c, "n", n) != n:
-            raise InputError(f"a controller is for {c.n} joints, but the plant has {n}")
+    seen: set[int] = set()
+    for i, c in enumerate(ctrls):
+        if c is None or id(c) in seen:
+            continue
+        seen.add(id(c))
+        check_controller(c, n, f"controller of run {i}")
         c.reset(control_dt)
     kinds = {type(c) for c in ctrls}
     if kinds == {_control.PID}:
@@ -660,6 +682,8 @@ class _Actuators:
 
     def __init__(self, actuators: list[Any], n: int) -> None:
         R = len(actuators)
+        for i, act in enumerate(actuators):
+            check_actuator(act, n, f"actuator of run {i}")
         self.hi = np.full((R, n), math.inf)
         self.lsb = np.ones((R, n))
         self.code_min = np.full((R, n), -math.inf)
@@ -829,13 +853,16 @@ def simulate_batch(
     if trajectories is not None and any(tr is None for tr in trajectories):
         raise InputError("trajectory: give one per run, or None for every run (hold q0)")
     if trajectories is not None:
-        start = np.array([np.asarray(tr(0.0)[0], dtype=np.float64) for tr in trajectories])
+        start = np.array(
+            [
+                check_trajectory(tr, n, f"trajectory of run {i}", first.name)
+                for i, tr in enumerate(trajectories)
+            ]
+        )
     elif shared_traj is not None:
-        start = np.broadcast_to(np.asarray(shared_traj(0.0)[0], dtype=np.float64), (R, n))
+        start = np.broadcast_to(check_trajectory(shared_traj, n, "trajectory", first.name), (R, n))
     else:
         start = np.zeros((R, n))
-    if start.shape != (R, n):
-        raise InputError(f"the trajectories must give {n} joint positions; got {start.shape[1:]}")
     Q = _states(q0, R, n, "q0", start)
     QD = _states(qd0, R, n, "qd0", np.zeros((R, n)))
     if flag(check_step, "check_step"):

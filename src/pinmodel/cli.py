@@ -14,6 +14,7 @@ becomes one line on stderr; a traceback means a bug. Exit codes (:data:`EXIT_COD
 * 2: an error (bad input, unreadable model, unwritable output): one line on stderr;
 * 3: ``simulate`` stopped on a non-finite state (the partial result is written);
 * 4: ``simulate --limits stop`` stopped at a joint limit (the partial result is written);
+* 5: ``sweep``: no run succeeded (the table, with each run's error, is written);
 * 130: interrupted (Ctrl-C); no file is left half-written.
 """
 
@@ -41,20 +42,15 @@ def __dir__() -> list[str]:  # the public names only (tab completion, dir())
     return sorted(__all__)
 
 
-EXIT_OK, EXIT_CHECK_FAILED, EXIT_ERROR, EXIT_DIVERGED, EXIT_LIMITS, EXIT_INTERRUPTED = (
-    0,
-    1,
-    2,
-    3,
-    4,
-    130,
-)
+EXIT_OK, EXIT_CHECK_FAILED, EXIT_ERROR, EXIT_DIVERGED, EXIT_LIMITS = (0, 1, 2, 3, 4)
+EXIT_RUNS_FAILED, EXIT_INTERRUPTED = (5, 130)
 EXIT_CODES = {
     EXIT_OK: "done",
     EXIT_CHECK_FAILED: "check: a quantity out of tolerance",
     EXIT_ERROR: "an error (one line on stderr)",
     EXIT_DIVERGED: "simulate: stopped on a non-finite state (partial result written)",
     EXIT_LIMITS: "simulate --limits stop: stopped at a joint limit (partial result written)",
+    EXIT_RUNS_FAILED: "sweep: no run succeeded (the table of their errors is written)",
     EXIT_INTERRUPTED: "interrupted (Ctrl-C)",
 }
 
@@ -104,12 +100,11 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 
 def _cmd_dh2urdf(args: argparse.Namespace) -> int:
-    from pinmodel._files import check_output
     from pinmodel.dh import load_dh
     from pinmodel.urdf import dh_to_urdf, urdf_to_string, write_urdf
     from pinmodel.urdf.verify import dh_urdf_kinematics_error
 
-    out = check_output(args.output, args.force) if args.output not in (None, "-") else None
+    out = _output(args, (".urdf", ".xml"), "dh2urdf writes URDF as")
     table = load_dh(args.table, allow_nonphysical=args.allow_nonphysical)
     text = urdf_to_string(dh_to_urdf(table))
     error = None if args.no_verify else dh_urdf_kinematics_error(table, text)
@@ -126,13 +121,14 @@ def _cmd_dh2urdf(args: argparse.Namespace) -> int:
 
 def _cmd_symbolic(args: argparse.Namespace) -> int:
     from pinmodel import symbolic  # a missing SymPy is one PinmodelError line
-    from pinmodel._files import atomic_output, check_output
+    from pinmodel._files import atomic_output
     from pinmodel.dh import load_dh
 
-    out = check_output(args.output, args.force) if args.output not in (None, "-") else None
+    fmt = _symbolic_format(args)
+    out = _output(args, _SYMBOLIC_SUFFIXES[fmt], f"symbolic writes {fmt} as")
     table = load_dh(args.table, allow_nonphysical=args.allow_nonphysical)
     what = [w.strip() for w in args.what.split(",") if w.strip()]
-    choices = (*symbolic.QUANTITIES, "base")
+    choices = _SYMBOLIC_WHAT
     for w in what:
         if w not in choices:
             raise PinmodelError(
@@ -141,7 +137,6 @@ def _cmd_symbolic(args: argparse.Namespace) -> int:
             )
     if not what:
         raise PinmodelError(f"--what: give one or more of {', '.join(choices)}")
-    fmt = "latex" if args.latex else "python" if args.python else "c" if args.c else "text"
     if "base" in what and fmt in ("python", "c"):
         raise PinmodelError("--what base: the base parameters print as text or --latex, not code")
     model = symbolic.derive(table, _parse_symbols(args.symbols), simplify=args.simplify)
@@ -153,6 +148,46 @@ def _cmd_symbolic(args: argparse.Namespace) -> int:
             tmp.write_text(text, encoding="utf-8")
         print(f"wrote {out} ({', '.join(what)} of {table.name}, {fmt})", file=sys.stderr)
     return 0
+
+
+_SYMBOLIC_SUFFIXES = {
+    "text": (".txt",),
+    "latex": (".tex",),
+    "python": (".py",),
+    "c": (".c", ".h"),
+}
+
+
+def _symbolic_format(args: argparse.Namespace) -> str:
+    """text, latex, python or c: from --latex/--python/--c, else from -o's suffix (arm.c is
+    C); a flag and a suffix that disagree are refused by the output check."""
+    if args.latex or args.python or args.c:
+        return "latex" if args.latex else "python" if args.python else "c"
+    if args.output not in (None, "-"):
+        suffix = Path(args.output).suffix.lower()
+        for fmt, suffixes in _SYMBOLIC_SUFFIXES.items():
+            if suffix in suffixes:
+                return fmt
+    return "text"
+
+
+def _output(args: argparse.Namespace, suffixes: tuple[str, ...], what: str) -> Path | None:
+    """The -o file of a command that writes one kind of file, checked before any work (None:
+    standard output): a regular file with one of ``suffixes``, or a FIFO or a device."""
+    if args.output in (None, "-"):
+        return None
+    return _file_output(args, suffixes, what)
+
+
+def _file_output(args: argparse.Namespace, suffixes: tuple[str, ...], what: str) -> Path:
+    """The -o file of a command that writes a file only (not standard output), checked."""
+    from pinmodel._files import check_output, check_suffix
+
+    if args.output == "-":
+        raise PinmodelError(f"-o -: {what} {' or '.join(suffixes)} file, not standard output")
+    if not Path(args.output).is_dir():  # a directory: check_output says so
+        check_suffix(args.output, suffixes, what)
+    return check_output(args.output, args.force)
 
 
 def _parse_symbols(text: str | None) -> Any:
@@ -232,12 +267,11 @@ def _bullets(items: Sequence[str], width: int = 94) -> list[str]:
 
 
 def _cmd_urdf2dh(args: argparse.Namespace) -> int:
-    from pinmodel._files import check_output
     from pinmodel.dh.urdf2dh import STATED_CHOICES, convert
     from pinmodel.dh.writer import dumps_dh, write_dh
     from pinmodel.robot import Robot
 
-    out = check_output(args.output, args.force) if args.output not in (None, "-") else None
+    out = _output(args, (".toml",), "urdf2dh writes a DH table as")
     result = convert(
         args.robot,
         args.convention,
@@ -383,12 +417,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     import time
 
     from pinmodel import control, trajectory
-    from pinmodel._files import atomic_output, check_output
+    from pinmodel._files import atomic_output
     from pinmodel.simulate import simulate
 
-    if Path(args.output).suffix != ".npz":
-        raise PinmodelError(f"{args.output}: the result is written as .npz")
-    out = check_output(args.output, args.force)
+    out = _file_output(args, (".npz",), "simulate writes its result as NumPy's")
     plot = _plot_target(args.plot, args.force)
     from pinmodel.library import resolve_robot
     from pinmodel.robot import Robot
@@ -403,6 +435,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         q0 = robot.home() if closed else np.zeros(n)
     q1 = _vector(args.q1, n, "--q1", named)
     q1 = q0 if q1 is None else q1
+    if closed:  # before the gains, which need B(q0): a q0 or q1 that cannot be assembled
+        robot.check_assembly(q0, "--q0")
+        robot.check_assembly(q1, "--q1")
     move = args.move_time if args.move_time is not None else args.duration
     ref: trajectory.JointTrajectory
     if args.trajectory == "hold":
@@ -425,14 +460,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             raise PinmodelError(f"{robot.name}: the model has no mass; nothing to simulate")
         (kp, ki, kd), gains_line = _gains(args, robot, q0, n)
     if args.controller == "pid":
-        ff = (
-            control.gravity_feedforward(robot, desired=True)
-            if args.feedforward == "gravity"
-            else None
+        ff_model = (
+            robot if not args.model_payload else control.with_payload(robot, args.model_payload)
         )
-        ctrl = control.PID(kp, ki, kd, tau_max=tau_max, feedforward=ff, n=n)
-        if ff is not None:
+        ff: Any = None
+        if args.feedforward == "gravity":
+            ff = control.gravity_feedforward(ff_model, desired=True)
             gains_line += ", plus gravity feed-forward g(q_d)"
+        elif args.feedforward == "inverse-dynamics":
+            ff = control.inverse_dynamics_feedforward(ff_model)
+            gains_line += ", plus inverse-dynamics feed-forward B(q_d) qdd_d + n(q_d, qd_d)"
+        ctrl = control.PID(kp, ki, kd, tau_max=tau_max, feedforward=ff, n=n)
     elif args.controller == "pd-gravity":
         ctrl = control.PDGravity(robot, kp, kd)
     elif args.controller == "computed-torque":
@@ -515,12 +553,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     import time
 
     from pinmodel import sweep as sw
-    from pinmodel._files import atomic_output, check_output
+    from pinmodel._files import atomic_output
 
-    suffix = Path(args.output).suffix.lower()
-    if suffix not in (".parquet", ".csv"):
-        raise PinmodelError(f"{args.output}: the table is written as .parquet or .csv")
-    out = check_output(args.output, args.force)
+    out = _file_output(args, (".parquet", ".csv"), "sweep writes its table as")
+    suffix = ".parquet" if out.suffix.lower() == ".parquet" else ".csv"  # a FIFO: CSV
     plot = _plot_target(args.plot, args.force)
     if suffix == ".parquet":
         try:
@@ -545,14 +581,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     )
     wall = time.perf_counter() - t0
     table.attrs["pinmodel_study"] = json.dumps(sw.study_settings(study))
-    with atomic_output(out, force=args.force) as tmp:
+    with atomic_output(out, force=args.force) as tmp:  # the table first: a plot never loses it
         if suffix == ".parquet":
             table.to_parquet(tmp, index=False)
         else:
             table.to_csv(tmp, index=False)
-        if plot is not None:
-            with atomic_output(plot, force=args.force) as tmp_plot:
-                sw.plot_sweep(table, tmp_plot)
     where = (
         f"{args.workers} Dask workers" if args.workers
         else (f"Dask at {args.scheduler}" if args.scheduler else "this process")
@@ -563,7 +596,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     print(f"  ok {ok}, not ok {len(table) - ok}")
     for text, count in status[status != "ok"].value_counts().head(5).items():
         print(f"  {count} x {text}")
-    print(f"wrote {out}" + (f" and {plot}" if plot else ""))
+    print(f"wrote {out}")
+    if plot is not None:
+        try:
+            with atomic_output(plot, force=args.force) as tmp_plot:
+                sw.plot_sweep(table, tmp_plot)
+        except PinmodelError as exc:
+            raise PinmodelError(f"--plot {plot}: {exc} (the table is written: {out})") from None
+        print(f"wrote {plot}")
+    if ok == 0:
+        print(f"pinmodel sweep: no run succeeded ({len(table)} runs)", file=sys.stderr)
+        return EXIT_RUNS_FAILED
     return EXIT_OK
 
 
@@ -730,10 +773,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--feedforward",
-        choices=("gravity", "none"),
+        choices=("gravity", "inverse-dynamics", "none"),
         default="gravity",
         help="pid: add the gravity torque g(q_d) of the reference (book sec. 8.3; default "
-        "gravity); none: PID alone, which sags under gravity until the integral catches up",
+        "gravity); inverse-dynamics: the whole torque of the reference on the model, "
+        "B(q_d) qdd_d + n(q_d, qd_d) (sec. 8.4, with --model-payload); none: PID alone, "
+        "which sags under gravity until the integral catches up",
     )
     p.add_argument("--tau-max", help="torque saturation [N m] (default: none)")
     p.add_argument(
@@ -757,7 +802,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--model-payload",
         type=float,
         default=0.0,
-        help="payload in the computed-torque model [kg] (default 0)",
+        help="payload in the controller's model (computed-torque, and the PID's "
+        "inverse-dynamics feed-forward) [kg] (default 0)",
     )
     p.add_argument("--duration", type=float, required=True, help="simulated time [s]")
     p.add_argument("--dt", type=float, default=1e-3, help="integration step [s] (default 1e-3)")
@@ -790,7 +836,7 @@ def build_parser() -> argparse.ArgumentParser:
         "sweep",
         help="run a grid of simulations (or Delta sizings) and tabulate their figures",
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog=_sweep_epilog(),
+        epilog=_sweep_epilog() + "\n\n" + _epilog((0, 2, 5, 130)),
     )
     p.add_argument("robot", help=ROBOT_NAMES_HELP)
     p.add_argument("--config", required=True, help="sweep file (.toml): [study], [fixed], [grid]")
@@ -909,19 +955,38 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("shell", choices=("bash", "zsh", "fish"), help="the shell")
     p.set_defaults(func=_cmd_completion)
-    for action in _robot_arguments(parser):
-        action.completer = _complete_robot  # type: ignore[attr-defined]
+    completers = {"robot": _complete_robot, "table": _complete_table, "config": _complete_config,
+                  "what": _complete_what}  # fmt: skip
+    for command, action in _arguments(parser):
+        completer = completers.get(action.dest)
+        if action.dest == "trajectory" and command == "view":
+            completer = _complete_npz  # a simulate result, not a trajectory kind
+        if completer is not None:
+            action.completer = completer  # type: ignore[attr-defined]
     return parser
 
 
-def _robot_arguments(parser: argparse.ArgumentParser) -> list[argparse.Action]:
-    """The ``robot`` positional argument of every subcommand."""
+def _arguments(parser: argparse.ArgumentParser) -> list[tuple[str, argparse.Action]]:
+    """(command, argument) of every subcommand's arguments."""
     found = []
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
-            for sub in action.choices.values():
-                found += [a for a in sub._actions if a.dest == "robot"]
+            for command, sub in action.choices.items():
+                found += [(command, a) for a in sub._actions]
     return found
+
+
+def _complete_files(prefix: str, suffixes: tuple[str, ...]) -> list[str]:
+    """The files with one of ``suffixes`` and the directories that start with ``prefix``."""
+    names = []
+    folder, _slash, stem = prefix.rpartition("/")
+    base = Path(folder or ".")
+    if base.is_dir():
+        for entry in sorted(base.iterdir()):
+            if entry.name.startswith(stem) and (entry.is_dir() or entry.suffix.lower() in suffixes):
+                text = f"{folder}/{entry.name}" if folder else entry.name
+                names.append(text + "/" if entry.is_dir() else text)
+    return names
 
 
 def _complete_robot(prefix: str, **kwargs: Any) -> list[str]:
@@ -930,16 +995,40 @@ def _complete_robot(prefix: str, **kwargs: Any) -> list[str]:
     from pinmodel.library import EXAMPLE_ROBOTS, delta_names, dh_names
 
     names = [*dh_names(), *delta_names(), *(f"example:{e}" for e in EXAMPLE_ROBOTS)]
-    folder, _slash, stem = prefix.rpartition("/")
-    base = Path(folder or ".")
-    if base.is_dir():
-        for entry in sorted(base.iterdir()):
-            if entry.name.startswith(stem) and (
-                entry.is_dir() or entry.suffix.lower() in (".toml", ".urdf")
-            ):
-                text = f"{folder}/{entry.name}" if folder else entry.name
-                names.append(text + "/" if entry.is_dir() else text)
+    names += _complete_files(prefix, (".toml", ".urdf"))
     return [name for name in names if name.startswith(prefix)]
+
+
+def _complete_table(prefix: str, **kwargs: Any) -> list[str]:
+    """DH tables for shell completion (dh2urdf, symbolic): library tables and .toml files."""
+    from pinmodel.library import dh_names
+
+    names = [*dh_names(), *_complete_files(prefix, (".toml",))]
+    return [name for name in names if name.startswith(prefix)]
+
+
+def _complete_config(prefix: str, **kwargs: Any) -> list[str]:
+    """Sweep files: .toml files and directories."""
+    return _complete_files(prefix, (".toml",))
+
+
+def _complete_npz(prefix: str, **kwargs: Any) -> list[str]:
+    """Simulation results: .npz files and directories."""
+    return _complete_files(prefix, (".npz",))
+
+
+def _complete_what(prefix: str, **kwargs: Any) -> list[str]:
+    """``--what`` of symbolic: the quantities, the last of a comma-separated list completed
+    (``B,C,`` offers ``B,C,g``, ``B,C,tau``, ...), none twice."""
+    head, _comma, last = prefix.rpartition(",")
+    given = set(head.split(",")) if head else set()
+    start = f"{head}," if head else ""
+    return [start + q for q in _SYMBOLIC_WHAT if q.startswith(last) and q not in given]
+
+
+_SYMBOLIC_WHAT = ("T", "J", "J_A", "B", "C", "g", "tau", "Y", "base")
+"""symbolic's --what choices (pinmodel.symbolic.QUANTITIES and base; SymPy is not imported to
+complete them)."""
 
 
 def _cmd_completion(args: argparse.Namespace) -> int:
@@ -1016,15 +1105,37 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning
-            return int(args.func(args))
+            code = int(args.func(args))
+            sys.stdout.flush()  # a full disk or a closed pipe shows here, not at exit
+            return code
     except PinmodelError as exc:
         print(f"pinmodel {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
     except KeyboardInterrupt:
         print(f"pinmodel {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except BrokenPipeError:  # pragma: no cover - e.g. `pinmodel info x | head`
-        return EXIT_OK
+    except OSError as exc:  # standard output: a closed pipe, a full disk (files: OutputError)
+        _detach_stdout()
+        reason = "closed pipe" if isinstance(exc, BrokenPipeError) else exc.strerror or exc
+        print(
+            f"pinmodel {args.command}: error: cannot write to standard output: {reason}",
+            file=sys.stderr,
+        )
+        return EXIT_ERROR
+
+
+def _detach_stdout() -> None:
+    """Point the standard output's descriptor at /dev/null, so that the interpreter's flush at
+    exit does not fail a second time (with a traceback) on what could not be written."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # replaced by a test's capture: nothing to do
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, fd)
+    finally:
+        os.close(devnull)
 
 
 if __name__ == "__main__":  # pragma: no cover

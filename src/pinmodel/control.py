@@ -434,6 +434,49 @@ class PDGravity(_ModelBasedPD):
         return f"PDGravity({self.robot.name!r}, n={self.n})"
 
 
+def _friction_law(robot: Any) -> tuple[FloatArray, FloatArray, FloatArray] | None:
+    """(F_v, F_s, dF_s) of the model's friction tau_f = F_v qd + F_s sgn(qd) + dF_s |sgn(qd)|,
+    shape (n,) each (F_s = (F_s+ + F_s-)/2, dF_s = (F_s+ - F_s-)/2), or None without
+    friction."""
+    n = robot.n
+    if getattr(robot, "closed_chain", False):  # a Delta: the same friction on every arm
+        law = robot.masses.friction
+        F_v, F_s, dF_s = np.full(n, float(law.viscous)), np.full(n, float(law.coulomb)), np.zeros(n)
+    else:
+        pos, neg = np.asarray(robot.F_s_pos), np.asarray(robot.F_s_neg)
+        F_v, F_s, dF_s = np.array(robot.F_v, dtype=np.float64), 0.5 * (pos + neg), 0.5 * (pos - neg)
+    if not (F_v.any() or F_s.any() or dF_s.any()):
+        return None
+    return F_v, F_s, dF_s
+
+
+def _friction_hold_correction(
+    law: tuple[FloatArray, FloatArray, FloatArray], qd: FloatArray, y: FloatArray, h: float
+) -> FloatArray:
+    """The mean over one hold period h of the friction torque along the commanded velocity
+    ramp v(s) = qd + y s, s in [0, h], minus its value at qd. Shapes (n,) or (R, n).
+
+    Viscous: F_v h y / 2. Coulomb: with v1 = qd + h y, the mean of sgn(v) over the ramp is
+    (|v1| - |qd|) / (v1 - qd), the time-weighted share of each sign (exactly sgn(qd) when the
+    ramp keeps its sign, so the Coulomb part is then 0; sgn(y) from rest), and the share of
+    the period in motion is 1 (|sgn(qd)| when h y = 0)."""
+    F_v, F_s, dF_s = law
+    out = F_v * y
+    out *= 0.5 * h
+    v1 = qd + h * y
+    if (qd * v1).min() > 0.0:  # every joint keeps its sign over the period: no Coulomb change
+        return out
+    d = v1 - qd
+    s0 = np.sign(qd)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = np.clip((np.abs(v1) - np.abs(qd)) / d, -1.0, 1.0)
+    moving = d != 0.0
+    mean = np.where(moving, mean, s0)
+    out += F_s * (mean - s0)
+    out += dF_s * (np.where(moving, 1.0, np.abs(s0)) - np.abs(s0))
+    return out
+
+
 class ComputedTorque(_ModelBasedPD):
     """Inverse dynamics (computed torque) control (book sec. 8.5.2):
 
@@ -446,12 +489,26 @@ class ComputedTorque(_ModelBasedPD):
     tau = ``robot.inverse_dynamics(q, qd, y)`` = B(q) y + n(q, qd) exactly (friction and rotor
     inertias included when the model has them).
 
+    Sampled (a control period h, from the constructor or :meth:`~Controller.reset`, as the
+    simulator sets it), the torque is held over [t, t + h] while the plant's velocity follows
+    the ramp qd + y s. The smooth terms of n change by O(h) over it, but the Coulomb term
+    jumps by F_s+ + F_s- when a joint's velocity changes sign: held at sgn(qd(t)), it pushes
+    the wrong way for the rest of the period, and a joint of small inertia is caught at
+    qd ~ 0 for good (B_jj y can no longer beat the 2 F_s it meets at each attempt to cross).
+    So the law holds the friction's mean over the period along that ramp: F_v (qd + h y / 2)
+    for the viscous term (the difference matters when F_v h / B_jj is not small: 1.4 for
+    xarm7's wrist at h = 1e-4 s), and for the Coulomb term the mean of sgn(v) from v0 = qd
+    to v1 = qd + h y, (|v1| - |v0|) / (v1 - v0): sgn(qd) whenever the ramp keeps its sign
+    (the Coulomb torque is then the one above), the break-away F_s sgn(y) from rest. Without
+    a period (dt None: a call outside a sampled loop) the law is the instantaneous one above.
+
     Args:
         robot: The controller's model of the robot; it may differ from the simulated plant
             (a payload or parameter error, see :func:`with_payload`).
         Kp: Proportional gains, scalar or (n,) [1/s^2] (K_P = omega_n^2 per joint).
         Kd: Derivative gains, scalar or (n,) [1/s] (K_D = 2 zeta omega_n).
-        dt: Control period [s] (not used by the law; kept for the simulator's contract).
+        dt: Control period h [s]; None: set by :meth:`~Controller.reset` (the simulator
+            does), or the instantaneous law.
     """
 
     _units = (" [1/s^2]", " [1/s]")
@@ -461,6 +518,7 @@ class ComputedTorque(_ModelBasedPD):
     ) -> None:
         super().__init__(robot, Kp, Kd, dt=dt)
         self._rnea = self.robot.inverse_dynamics
+        self._friction = _friction_law(self.robot)
 
     def __call__(
         self,
@@ -474,7 +532,10 @@ class ComputedTorque(_ModelBasedPD):
         y = self.Kp * (q_d - q)
         y += self.Kd * (qd_d - qd)
         y += qdd_d
-        return self._rnea(q, qd, y)
+        tau = self._rnea(q, qd, y)
+        if self._friction is not None and self.dt is not None:
+            tau += _friction_hold_correction(self._friction, qd, y, self.dt)
+        return tau
 
     def __repr__(self) -> str:
         return f"ComputedTorque({self.robot.name!r}, n={self.n})"

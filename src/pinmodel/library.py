@@ -115,8 +115,8 @@ def resolve_dh(name_or_path: str | Path) -> Path:
     if path.exists():
         raise NotFoundError(f"{path}: not a file")
     raise NotFoundError(
-        f"no DH table file or library robot {str(name_or_path)!r}; "
-        f"library robots: {', '.join(dh_names())}"
+        f"no DH table file or library robot {str(name_or_path)!r}"
+        f"{did_you_mean(str(name_or_path), dh_names())}; library robots: {', '.join(dh_names())}"
     )
 
 

@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -80,6 +80,40 @@ _BOOK_ORDER = [0, 1, 2, 3, 4, 5, 7, 6, 8, 9]
 about the body origin) in the book's order (m, m l_C, Ixx, Ixy, Ixz, Iyy, Iyz, Izz)."""
 _PARALLEL_MIN = 64
 """Batches at least this long go to Pinocchio's rneaInParallel / abaInParallel."""
+
+
+class _Configurations(Mapping[str, FloatArray]):
+    """A robot's named configurations, read-only; an unknown name is a NotFoundError with the
+    closest name and the list."""
+
+    def __init__(self, robot: str, named: dict[str, FloatArray]) -> None:
+        self._robot = robot
+        self._named = MappingProxyType(named)
+
+    def __getitem__(self, name: str) -> FloatArray:
+        try:
+            return self._named[name]
+        except (KeyError, TypeError):
+            known = ", ".join(self._named) or "none"
+            raise NotFoundError(
+                f"{self._robot}: no configuration {name!r}{did_you_mean(name, self._named)}; "
+                f"its configurations: {known}"
+            ) from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._named)
+
+    def __len__(self) -> int:
+        return len(self._named)
+
+    def __repr__(self) -> str:
+        return f"configurations({dict(self._named)!r})"
+
+
+def _rows(out: Any, N: int, n: int) -> FloatArray:
+    """A parallel call's (n, N) result as (N, n) rows: for n = 1 Pinocchio returns a vector
+    (N,), which would broadcast wrongly against (N, 1)."""
+    return np.ascontiguousarray(np.asarray(out).reshape(n, N).T)
 
 
 # A URDF link and a joint may share a name (so100's "gripper" is both): the link's frame is the
@@ -269,7 +303,9 @@ class Robot:
             joint = model.joints[jid]
             if joint.nq == joint.nv == 1:
                 continue
-            if joint.nq == 2 and joint.nv == 1 and "RUB" in joint.shortname():
+            # continuous: RUBX/Y/Z, or RevoluteUnboundedUnaligned about a skewed axis
+            short = joint.shortname()
+            if joint.nq == 2 and joint.nv == 1 and ("RUB" in short or "Unbounded" in short):
                 continuous.append((joint.idx_q, joint.idx_v))
                 continue
             raise ModelError(
@@ -617,7 +653,7 @@ class Robot:
                 )
             q.setflags(write=False)
             named[key] = q
-        self._configurations = MappingProxyType(named)
+        self._configurations = _Configurations(self.name, named)
 
     # -- Pinocchio objects ------------------------------------------------------------------
     @property
@@ -925,7 +961,7 @@ class Robot:
             zeros = np.zeros((self.n, q_arr.shape[0]))
             threads = self._threads()
             out = pin.rneaInParallel(threads, self._get_pool(threads), q_arr.T, zeros, zeros)
-            return np.ascontiguousarray(out.T)
+            return _rows(out, q_arr.shape[0], self.n)
         return self._call(self._g_one, (q_arr,), ("q",), (self.n,))
 
     def _g_one(self, q: FloatArray) -> FloatArray:
@@ -1059,8 +1095,8 @@ class Robot:
         if Q.shape[0] < _PARALLEL_MIN or self._continuous:
             return self._call(self._id_one, (Q, QD, QDD), ("q", "qd", "qdd"), (self.n,))
         threads = self._threads()
-        tau = pin.rneaInParallel(threads, self._get_pool(threads), Q.T, QD.T, QDD.T).T
-        tau = np.ascontiguousarray(tau)
+        tau = _rows(pin.rneaInParallel(threads, self._get_pool(threads), Q.T, QD.T, QDD.T),
+                    Q.shape[0], self.n)  # fmt: skip
         if self._has_friction:
             tau += self._friction(QD)
         return tau
@@ -1155,8 +1191,8 @@ class Robot:
         if self._has_friction:
             TAU = TAU - self._friction(QD)
         threads = self._threads()
-        qdd = pin.abaInParallel(threads, self._get_pool(threads), Q.T, QD.T, TAU.T).T
-        return np.ascontiguousarray(qdd)
+        qdd = pin.abaInParallel(threads, self._get_pool(threads), Q.T, QD.T, TAU.T)
+        return _rows(qdd, Q.shape[0], self.n)
 
     # -- statics and energy ---------------------------------------------------------------
     def joint_torques(

@@ -371,6 +371,75 @@ def _schedule(
     return control_dt, round(ratio), steps_f, round(steps_f)
 
 
+def check_trajectory(traj: Any, n: int, name: str, robot: str) -> FloatArray:
+    """q_d(0) of a trajectory, once it is checked to give (q_d, qd_d, qdd_d) of shape (n,).
+
+    Raises:
+        InputError: not callable, or a result of another form or joint count, named ``name``.
+    """
+    expected = f"trajectory(t) -> (q_d, qd_d, qdd_d), each of shape ({n},)"
+    if not callable(traj):
+        raise InputError(f"{name} must be callable as {expected}; got {type(traj).__name__}")
+    sample = traj(0.0)
+    try:
+        parts = [np.asarray(x, dtype=np.float64) for x in sample]
+    except (TypeError, ValueError):
+        parts = []
+    if len(parts) != 3:
+        raise InputError(
+            f"{name} must return (q_d, qd_d, qdd_d) as {expected}; at t = 0 it did not"
+        )
+    for label, part in zip(("q_d", "qd_d", "qdd_d"), parts, strict=True):
+        if part.shape != (n,):
+            raise InputError(
+                f"{name} gives {label} of shape {part.shape} at t = 0, but {robot} has {n} "
+                f"joints: expected {expected}"
+            )
+    return parts[0]
+
+
+def check_controller(controller: Any, n: int, name: str = "controller") -> None:
+    """A controller callable with reset(dt), for n joints (its own and its PID feed-forward's
+    model, when it says).
+
+    Raises:
+        InputError: named ``name``.
+    """
+    from pinmodel import control
+
+    if not callable(controller) or not callable(getattr(controller, "reset", None)):
+        raise InputError(
+            f"{name} must be callable as controller(t, q, qd, q_d, qd_d, qdd_d) -> tau, with "
+            f"reset(dt) (see pinmodel.control.Controller); got {type(controller).__name__}"
+        )
+    k = getattr(controller, "n", n)
+    model = getattr(controller, "robot", None)
+    k = getattr(model, "n", k)
+    if k != n:
+        of = f" (a model of {model.name})" if model is not None else ""
+        raise InputError(f"{name} is for {k} joints{of}, but the plant has {n}")
+    ff = getattr(controller, "feedforward", None) if isinstance(controller, control.PID) else None
+    model = getattr(ff, "robot", None)
+    k = getattr(model, "n", getattr(ff, "n", n))
+    if k != n:
+        of = f" (a model of {model.name})" if model is not None else ""
+        raise InputError(f"the PID feed-forward of the {name} is for {k} joints{of}, but the "
+                         f"plant has {n}")  # fmt: skip
+
+
+def check_actuator(actuator: Any, n: int, name: str = "actuator") -> None:
+    """An actuator's tau_max and full_scale: one value, or n.
+
+    Raises:
+        InputError: named ``name``.
+    """
+    for attr in ("tau_max", "full_scale"):
+        value = getattr(actuator, attr, None)
+        if value is not None and np.shape(value) not in ((), (n,), (1,)):
+            k = np.shape(value)[0]
+            raise InputError(f"{name} is for {k} joints ({attr} has {k} values), not {n}")
+
+
 def simulate(
     robot: Any,
     *,
@@ -429,6 +498,8 @@ def simulate(
     Raises:
         InputError: bad options (named), e.g. a control period that is not a multiple of dt,
             or a result larger than ``max_bytes``, or a plant that is stiff for dt.
+        AssemblyError: a closed chain's q0 or its trajectory's end cannot be assembled (the
+            loops do not close there); raised before the run.
     """
     if integrator not in INTEGRATORS:
         raise InputError(f"integrator must be one of {', '.join(INTEGRATORS)}; got {integrator!r}")
@@ -436,12 +507,17 @@ def simulate(
     if controller is not None and torque is not None:
         raise InputError("give either a controller or an open-loop torque, not both")
     n = robot.n
+    start = (
+        check_trajectory(trajectory, n, "trajectory", robot.name)
+        if trajectory is not None
+        else None
+    )
+    if controller is not None:
+        check_controller(controller, n)
+    if actuator is not None:
+        check_actuator(actuator, n)
     if q0 is None:
-        q = (
-            np.array(trajectory(0.0)[0], dtype=np.float64)
-            if trajectory is not None
-            else np.zeros(n)
-        )
+        q = start.copy() if start is not None else np.zeros(n)
     else:
         q = as_array(q0, n, "q0").copy()
     qd = np.zeros(n) if qd0 is None else as_array(qd0, n, "qd0").copy()
@@ -449,6 +525,11 @@ def simulate(
         raise InputError(f"q0 and qd0 must have shape ({n},)")
     if robot.kinematic_only:
         raise ModelError(f"{robot.name}: the model has no mass; nothing to simulate")
+    if getattr(robot, "closed_chain", False) or getattr(robot, "is_plant", False):
+        robot.check_assembly(q, "q0")  # AssemblyError, before anything runs
+        if trajectory is not None:  # its end, or where the run stops following it
+            end = min(float(duration), float(getattr(trajectory, "duration", duration)))
+            robot.check_assembly(trajectory(end)[0], f"the reference q_d({end:g} s)")
     if flag(check_step, "check_step"):
         from pinmodel.control import check_plant_step
 

@@ -37,6 +37,16 @@ DELTA_TOLERANCES: dict[str, float] = {
     "tau . theta_d = dE/dt (finite diff.)": 1e-6,
 }
 
+KINEMATIC_CHECKS = (
+    "DGM(IGM(p)) = p",
+    "IGM(DGM(theta)) = theta",
+    "J = dp/dtheta (finite differences)",
+    "loops closed (Pinocchio kinematics)",
+    "J_c v = 0 (Pinocchio constraint Jacobian)",
+)
+DYNAMIC_CHECKS = tuple(name for name in DELTA_TOLERANCES if name not in KINEMATIC_CHECKS)
+NO_MASS = "the model has no mass"
+
 
 def _fd_energy(
     delta: Delta, T: np.ndarray, TD: np.ndarray, TDD: np.ndarray, h: float
@@ -48,7 +58,11 @@ def _fd_energy(
 
 
 def check_delta(delta: Delta, samples: int = 100, seed: int = 0) -> CheckReport:
-    """Cross-validate a Delta's models (see ``DELTA_TOLERANCES``)."""
+    """Cross-validate a Delta's models (see ``DELTA_TOLERANCES``).
+
+    A Delta without mass (:attr:`~pinmodel.delta.Delta.kinematic_only`) gets the kinematic
+    checks only; the report lists the dynamic ones as not checked, with the reason.
+    """
     t0 = time.perf_counter()
     report = CheckReport(delta.name, 3, samples)
     checks = report.quantities
@@ -92,6 +106,10 @@ def check_delta(delta: Delta, samples: int = 100, seed: int = 0) -> CheckReport:
         check("J_c v = 0 (Pinocchio constraint Jacobian)").add(
             mb.constraint_jacobian(q[k]) @ v[k], np.zeros(9)
         )
+    if delta.kinematic_only:  # no mass: every dynamic quantity is 0 = 0 or undefined
+        report.skipped.extend((name, NO_MASS) for name in DYNAMIC_CHECKS)
+        report.seconds = time.perf_counter() - t0
+        return report
     tau_nf = mb.actuator_torques(q, v, a)  # friction excluded
     from pinmodel.delta.multibody import ACTUATED
 
@@ -105,7 +123,7 @@ def check_delta(delta: Delta, samples: int = 100, seed: int = 0) -> CheckReport:
             check("FD(ID(theta_dd)) = theta_dd (constraints)").add(kkt[ACTUATED], TDD[k])
             checks[
                 "FD(ID(theta_dd)) = theta_dd (constraints)"
-            ].note = "massless forearms: the KKT solve"
+            ].note = "massless forearms or platform: the KKT solve"
     tau = delta.inverse_dynamics(T, TD, TDD)
     P1, PD1, PDD1 = delta.platform_motion(T, TD, TDD)
     tau2, _ = delta.cartesian_inverse_dynamics(P1, PD1, PDD1)

@@ -40,7 +40,7 @@ field (:class:`~pinmodel.errors.DHFileError`)::
 from __future__ import annotations
 
 import math
-import sys
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -49,11 +49,6 @@ from pinmodel.delta.params import DeltaGeometry, DeltaMasses, Friction
 from pinmodel.dh.expr import ExpressionError, parse_expression
 from pinmodel.dh.io import _Ctx as _DHCtx
 from pinmodel.errors import DHFileError, ModelError
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 __all__ = ["DeltaSpec", "MotorRatings", "is_delta_text", "loads_delta"]
 

@@ -33,6 +33,7 @@ __all__ = [
     "IGMResult",
     "Singularity",
     "UnreachableError",
+    "check_assembly",
     "dgm",
     "elbows",
     "igm",
@@ -70,8 +71,9 @@ def _batch(x: object, name: str, unit: str) -> tuple[FloatArray, bool]:
     if arr.ndim not in (1, 2) or arr.shape[-1] != 3 or arr.size == 0:
         raise InputError(f"{name} must have shape (3,) or (N, 3) {unit}; got shape {arr.shape}")
     if not np.isfinite(arr).all():
-        bad = np.argwhere(~np.isfinite(arr))[0]
-        raise InputError(f"{name} must be finite; {name}{list(bad)} = {arr[tuple(bad)]}")
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+        index = ", ".join(str(i) for i in bad)
+        raise InputError(f"{name} must be finite; {name}[{index}] = {float(arr[bad])}")
     single = arr.ndim == 1
     return np.ascontiguousarray(arr.reshape(-1, 3)), single
 
@@ -231,20 +233,54 @@ def dgm(geo: DeltaGeometry, theta: object, root: str = "lower") -> FloatArray:
 
 def _dgm(geo: DeltaGeometry, T: FloatArray, root: str, single: bool) -> FloatArray:
     """:func:`dgm` of validated angles (N, 3); ``single`` only words the error."""
+    p, failure = _assemble(geo, T, root)
+    if failure is not None:
+        k, why = failure
+        where = "" if single else f"theta[{k}] = "
+        raise AssemblyError(f"{where}{np.array2string(T[k], precision=6)} rad: {why}")
+    return p
+
+
+def _assemble(
+    geo: DeltaGeometry, T: FloatArray, root: str = "lower"
+) -> tuple[FloatArray, tuple[int, str] | None]:
+    """The DGM's points (N, 3) and the first row of T (N, 3) that does not assemble, with
+    why, or None when every row does."""
     centres = elbows(geo, T) - geo.platform_radius * geo.e
     p, h2, n2 = _sphere_intersection(centres, geo.forearm_length, root)
     scale = max(geo.arm_length, geo.forearm_length, geo.base_radius) ** 2
     bad = (h2 < -1e-12 * scale) | (n2 <= 1e-24 * scale * scale)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        why = (
-            "the three spheres' centres are in line"
-            if n2[k] <= 1e-24 * scale * scale
-            else "the forearms are too short to meet"
-        )
-        where = "" if single else f"theta[{k}] = "
-        raise AssemblyError(f"{where}{np.array2string(T[k], precision=6)} rad: {why}")
-    return p
+    if not bad.any():
+        return p, None
+    k = int(np.flatnonzero(bad)[0])
+    why = (
+        "the three spheres' centres are in line"
+        if n2[k] <= 1e-24 * scale * scale
+        else "the forearms are too short to meet"
+    )
+    return p, (k, why)
+
+
+def check_assembly(geo: DeltaGeometry, theta: object, what: str = "theta") -> None:
+    """Refuse arm angles at which the forearms cannot meet (no closed loop).
+
+    Args:
+        geo: The geometry.
+        theta: Arm angles, shape (3,) or (N, 3) [rad].
+        what: What theta is, for the message (``"q0"``, ``"--q1"``).
+
+    Raises:
+        AssemblyError: ``what`` (and the row of a batch) named, with its angles and why.
+        InputError: theta is not (3,) or (N, 3) finite numbers.
+    """
+    T, single = _batch(theta, what, "[rad]")
+    failure = _assemble(geo, T)[1]
+    if failure is None:
+        return
+    k, why = failure
+    values = ", ".join(f"{x:.6g}" for x in T[k])
+    where = what if single else f"{what}[{k}]"
+    raise AssemblyError(f"{where} = [{values}] rad cannot be assembled: {why}")
 
 
 def _jacobians(geo: DeltaGeometry, T: FloatArray, P: FloatArray) -> tuple[FloatArray, FloatArray]:

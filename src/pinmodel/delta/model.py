@@ -14,7 +14,13 @@ from pinmodel.delta import kinematics as kin
 from pinmodel.delta import simplified
 from pinmodel.delta import workspace as ws
 from pinmodel.delta.io import DeltaSpec, MotorRatings, load_delta_file
-from pinmodel.delta.params import DEFAULT_AZIMUTHS_DEG, DeltaGeometry, DeltaMasses, Friction
+from pinmodel.delta.params import (
+    DEFAULT_AZIMUTHS_DEG,
+    DeltaGeometry,
+    DeltaMasses,
+    Friction,
+    plain,
+)
 from pinmodel.errors import InputError, ModelError
 
 __all__ = ["MODELS", "Delta"]
@@ -33,9 +39,9 @@ def _payload(payload: Any) -> float:
     try:
         m = float(payload)
     except (TypeError, ValueError):
-        raise InputError(f"payload must be a mass in kg, got {payload!r}") from None
+        raise InputError(f"payload must be a mass in kg, got {plain(payload)!r}") from None
     if not (math.isfinite(m) and m >= 0):
-        raise InputError(f"payload must be a finite mass >= 0 [kg], got {payload!r}")
+        raise InputError(f"payload must be a finite mass >= 0 [kg], got {plain(payload)!r}")
     return m
 
 
@@ -92,7 +98,9 @@ class Delta:
             try:
                 masses["friction"] = Friction(*friction)
             except TypeError:
-                raise ModelError(f"friction must be (viscous, coulomb), got {friction!r}") from None
+                raise ModelError(
+                    f"friction must be (viscous, coulomb), got {plain(friction)!r}"
+                ) from None
         unknown = sorted(set(masses) - set(DeltaMasses.__dataclass_fields__))
         if unknown:
             raise ModelError(
@@ -197,6 +205,12 @@ class Delta:
     def dgm(self, theta: ArrayLike, root: str = "lower") -> FloatArray:
         """Direct geometric model p(theta) [m] (three spheres, the lower root by default)."""
         return kin.dgm(self.geometry, theta, root)
+
+    def check_assembly(self, theta: ArrayLike, what: str = "theta") -> None:
+        """Refuse arm angles (3,) or (N, 3) [rad] at which the forearms cannot meet, naming
+        them as ``what`` (``"q0"``, ``"--q1"``): AssemblyError
+        (``pinmodel.delta.kinematics.check_assembly``)."""
+        kin.check_assembly(self.geometry, theta, what)
 
     def J(self, theta: ArrayLike) -> FloatArray:
         """pdot = J(theta) thetadot, J = J_x^{-1} J_q, (3, 3) or (N, 3, 3) [m/rad]."""
@@ -330,9 +344,18 @@ class Delta:
     ) -> FloatArray:
         """Arm accelerations theta_dd [rad/s^2] under motor torques tau [N m], friction
         included: Pinocchio's ``constraintDynamics`` on the closed chain (a KKT solve when the
-        forearms are massless), or the simplified model."""
+        forearms or the platform are massless), or the simplified model.
+
+        Raises:
+            ModelError: the robot has no mass and carries no payload.
+        """
         T, TD, TAU, single = self._motion(theta, theta_d, tau)
         m = _payload(payload)
+        if self.kinematic_only and m == 0.0:
+            raise ModelError(
+                f"{self.name}: the model has no mass (and no payload): its forward dynamics is "
+                "undefined (any acceleration takes zero torque)"
+            )
         if _model(model) == "simplified":
             out = simplified.forward_dynamics(self.geometry, self.masses, T, TD, TAU, m)
         else:

@@ -28,7 +28,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from pinmodel.delta import kinematics as kin
-from pinmodel.delta.params import DeltaGeometry, DeltaMasses
+from pinmodel.delta.params import DeltaGeometry, DeltaMasses, plain
 from pinmodel.errors import ModelError, PinmodelError
 
 __all__ = ["ACTUATED", "PLATFORM", "DeltaMultibody"]
@@ -168,7 +168,9 @@ class DeltaMultibody:
         -Kp e - Kd edot, so a drift e decays (Kp [1/s^2], Kd [1/s], both >= 0)."""
         for name, value in (("Kp", kp), ("Kd", kd)):
             if not (math.isfinite(value) and value >= 0):
-                raise ModelError(f"Baumgarte {name} must be a finite number >= 0, got {value!r}")
+                raise ModelError(
+                    f"Baumgarte {name} must be a finite number >= 0, got {plain(value)!r}"
+                )
         for cm in self.cmodels:
             bp = cm.m_baumgarte_parameters
             bp.Kp = np.full(3, float(kp)) if np.ndim(bp.Kp) else float(kp)
@@ -184,7 +186,7 @@ class DeltaMultibody:
         """Put a point mass ``payload`` [kg] at the platform centre (replacing the last one)."""
         payload = float(payload)
         if not (math.isfinite(payload) and payload >= 0):
-            raise PinmodelError(f"payload must be a finite mass >= 0 [kg], got {payload!r}")
+            raise PinmodelError(f"payload must be a finite mass >= 0 [kg], got {plain(payload)!r}")
         if payload != self._payload:
             extra = pin.Inertia(payload, np.zeros(3), np.zeros((3, 3)))
             self.model.inertias[self.platform_joint] = self._platform_inertia + extra
@@ -327,9 +329,10 @@ class DeltaMultibody:
 
     @property
     def tree_is_regular(self) -> bool:
-        """True when the tree's mass matrix is positive definite (forearms with mass), which
-        Pinocchio's ``constraintDynamics`` needs; massless forearms use the KKT solve."""
-        return self.masses.forearm_mass > 0.0
+        """True when the tree's mass matrix is positive definite (forearms with mass, and a
+        platform or payload with mass: the platform's translation joint carries only those),
+        which Pinocchio's ``constraintDynamics`` needs; otherwise the KKT solve is used."""
+        return self.masses.forearm_mass > 0.0 and self.masses.platform_mass + self._payload > 0.0
 
     def accelerations(
         self, q: FloatArray, v: FloatArray, tau: FloatArray, *, method: str = "auto"

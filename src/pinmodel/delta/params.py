@@ -69,19 +69,78 @@ class DeltaGeometry:
         _positive("forearm_spacing", self.forearm_spacing, strict=False)
         az = tuple(float(a) for a in self.azimuths)
         if len(az) != 3 or not all(math.isfinite(a) for a in az):
-            raise ModelError(f"azimuths must be 3 finite angles, got {self.azimuths!r}")
+            raise ModelError(f"azimuths must be 3 finite angles, got {plain(self.azimuths)!r}")
         e = np.array([[math.cos(a), math.sin(a), 0.0] for a in az])
         if abs(np.linalg.det(e[:, :2].T @ e[:, :2])) < 1e-6 or _min_gap(az) < math.radians(1):
-            raise ModelError(f"azimuths must be three distinct directions, got {self.azimuths!r}")
+            raise ModelError(f"azimuths must be three distinct directions, got {az!r}")
         lo, hi = (float(v) for v in self.theta_limits)
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ModelError(f"theta_limits must be finite with lower < upper, got {(lo, hi)}")
+        R, r, LA, LB = self.base_radius, self.platform_radius, self.arm_length, self.forearm_length
+        _check_assembles(R, r, LA, LB, az)
         object.__setattr__(self, "azimuths", az)
         object.__setattr__(self, "theta_limits", (lo, hi))
         object.__setattr__(self, "e", e)
         object.__setattr__(self, "t", np.cross([0.0, 0.0, 1.0], e))
         self.e.flags.writeable = False
         self.t.flags.writeable = False
+
+
+def plain(value: object) -> object:
+    """A value as a message shows it: NumPy scalars, alone or in a tuple or list, as the
+    Python numbers they hold (``(0.0, 3)``, never ``(np.float64(0.0), np.int64(3))``)."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (tuple, list)):
+        return type(value)(plain(v) for v in value)
+    return value
+
+
+def _reach_needed(offset: float, az: tuple[float, ...]) -> float:
+    """Radius of the smallest circle holding the three points offset * e_i [m].
+
+    The points lie on a circle of radius ``offset``: it is the smallest one unless the three
+    fit in an arc shorter than a half-turn (an obtuse triangle); then half the longest chord,
+    offset * sin(span / 2), where span = 2 pi - the largest angular gap.
+    """
+    ordered = sorted(a % (2 * math.pi) for a in az)
+    gaps = [ordered[1] - ordered[0], ordered[2] - ordered[1], 2 * math.pi - ordered[2] + ordered[0]]
+    widest = max(gaps)
+    if widest <= math.pi:
+        return offset
+    return offset * math.sin((2 * math.pi - widest) / 2)
+
+
+def _check_assembles(R: float, r: float, LA: float, LB: float, az: tuple[float, ...]) -> None:
+    """Refuse dimensions for which no configuration closes the three loops.
+
+    Seen from its platform joint shifted back to the platform centre (P_i - r e_i = p), the
+    elbow of arm i runs on a circle of radius L_A about c_i = (R - r) e_i: the platform centre
+    p must lie within L_B of each of the three circles, hence within L_A + L_B of every c_i,
+    so the c_i must fit in a circle of radius L_A + L_B. With the azimuths around the axis (no
+    half-plane holds all three) the smallest such circle is |R - r| about the axis, and the
+    condition is also sufficient: equal arm angles theta with |R - r + L_A cos theta| <= L_B
+    put the platform on the axis. Clustered azimuths need a smaller circle; only this
+    necessary condition is checked then, so no robot that assembles is refused.
+
+    Raises:
+        ModelError: |R - r| (or the clustered azimuths' circle) > L_A + L_B.
+    """
+    offset = abs(R - r)
+    need = _reach_needed(offset, az)
+    if need <= LA + LB:
+        return
+    distance = (
+        f"|base_radius - platform_radius| = |{R:.6g} - {r:.6g}| = {offset:.6g} m"
+        if need == offset
+        else f"{need:.6g} m (|base_radius - platform_radius| = {offset:.6g} m, clustered azimuths)"
+    )
+    raise ModelError(
+        "the arms can never meet the platform: wherever the platform is, some arm's motor is "
+        f"at least {distance} from its platform joint, more than arm_length + forearm_length = "
+        f"{LA:.6g} + {LB:.6g} = {LA + LB:.6g} m, the farthest an arm and its forearm reach; "
+        "expected |R - r| <= L_A + L_B (a longer arm or forearm)"
+    )
 
 
 def _min_gap(az: tuple[float, ...]) -> float:

@@ -61,6 +61,10 @@ class ClosedChainPlant:
         """The point mass on the platform [kg]."""
         return float(self.multibody._payload)
 
+    def check_assembly(self, theta: FloatArray, what: str = "theta") -> None:
+        """:meth:`pinmodel.delta.Delta.check_assembly` of the plant's robot."""
+        self.robot.check_assembly(theta, what)
+
     def initial_state(
         self, theta: FloatArray, theta_d: FloatArray
     ) -> tuple[FloatArray, FloatArray]:

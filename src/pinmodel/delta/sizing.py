@@ -24,7 +24,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pinmodel.delta.io import MotorRatings
-from pinmodel.errors import InputError
+from pinmodel.delta.params import plain
+from pinmodel.errors import InputError, ModelError
 from pinmodel.trajectory._common import G_N, TIMING_KINDS
 from pinmodel.trajectory.cartesian import EllipsePath, TimingLaw
 from pinmodel.trajectory.sizing import _stroke_peak, torque_stats
@@ -96,7 +97,7 @@ def feasibility(
         ("cycle_hz", cycle_hz),
     ):  # fmt: skip
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise InputError(f"{name} must be a finite number > 0, got {value!r}")
+            raise InputError(f"{name} must be a finite number > 0, got {plain(value)!r}")
     path = _path(np.zeros(3), travel, lift)
     out = []
     for kind in TIMING_KINDS:
@@ -180,7 +181,7 @@ def plan_cycle(
             f"{chosen.max_rate_hz:.4g} Hz; {alternative}"
         )
     if not (isinstance(sample_hz, (int, float)) and math.isfinite(sample_hz) and sample_hz > 0):
-        raise InputError(f"sample_hz must be a finite number > 0, got {sample_hz!r}")
+        raise InputError(f"sample_hz must be a finite number > 0, got {plain(sample_hz)!r}")
     c = (
         delta.largest_cylinder(levels=160, rays=36).centre
         if center is None
@@ -229,8 +230,10 @@ class DeltaSizing:
         motor_speed_peak: k_r max |theta_d| [rad/s].
         reflected_inertia: k_r^2 I_m at the arm [kg m^2].
         load_inertia: max over the cycle of B_ii(theta) without the rotor [kg m^2].
-        inertia_ratio: load_inertia / reflected_inertia (inf without a rotor).
+        inertia_ratio: load_inertia / reflected_inertia; None without rotor data (I_m = 0).
         verdicts: One line per motor rating given (peak, RMS against rated, speed).
+        fits: True when every rating given is met, False when one is exceeded, None when the
+            file gives no rating (nothing to judge).
     """
 
     cycle: DeltaCycle
@@ -245,8 +248,9 @@ class DeltaSizing:
     motor_speed_peak: FloatArray
     reflected_inertia: float
     load_inertia: FloatArray
-    inertia_ratio: FloatArray
+    inertia_ratio: FloatArray | None
     verdicts: list[str] = field(default_factory=list)
+    fits: bool | None = None
 
     def table(self) -> str:
         """The sizing table, one row per motor."""
@@ -261,15 +265,31 @@ class DeltaSizing:
             "       inertia",
         ]
         for i in range(3):
+            ratio = "n/a" if self.inertia_ratio is None else f"{self.inertia_ratio[i]:.3g}"
             lines.append(
                 f"  {i + 1}   {self.tau_peak[i]:8.4g} {self.tau_rms[i]:8.4g}  "
                 f"{self.difference_pct[i]:8.3g}"
                 f"   {self.speed_peak[i]:9.4g}   {self.motor_torque_peak[i]:9.4g}  "
                 f"{self.motor_torque_rms[i]:9.4g}  {self.motor_speed_peak[i] * 30 / math.pi:10.5g}"
-                f"   {self.inertia_ratio[i]:9.3g}"
+                f"   {ratio:>9s}"
             )
+        if self.inertia_ratio is None:
+            lines.append(f"load/rotor inertia: {NO_ROTOR}")
         lines.extend(self.verdicts)
         return "\n".join(lines)
+
+
+NO_ROTOR = "n/a (no rotor data: [delta.motor].rotor_inertia not given)"
+
+
+def _refuse_massless(delta: Any, massless: bool) -> None:
+    """A Delta without mass has nothing to size: zero torques, 0 / 0 ratios."""
+    if massless:
+        raise ModelError(
+            f"Delta {delta.name!r} has no mass (no [delta.mass] values): a sizing needs the "
+            "masses of the arms, elbows, forearms and platform; plan_cycle gives the cycle's "
+            "kinematics (speeds) alone"
+        )
 
 
 def _cycle_torques(
@@ -287,24 +307,33 @@ def _cycle_torques(
 
 
 def size(delta: object, payload: float = 1.0, **cycle_options: object) -> DeltaSizing:
-    """Plan the notes' cycle (:func:`plan_cycle` options) and size the motors for it."""
+    """Plan the notes' cycle (:func:`plan_cycle` options) and size the motors for it.
+
+    Raises:
+        ModelError: the Delta has no mass (nothing to size; :func:`plan_cycle` gives the
+            cycle's kinematics). InputError: bad cycle options (:func:`plan_cycle`).
+    """
     from pinmodel.delta.model import Delta
 
     if not isinstance(delta, Delta):
         raise InputError(f"delta must be a pinmodel Delta, got {type(delta).__name__}")
+    _refuse_massless(delta, delta.kinematic_only)
     cycle = plan_cycle(delta, **cycle_options)  # type: ignore[arg-type]
     tau = _cycle_torques(delta, cycle, payload)
     tau_s = _cycle_torques(delta, cycle, payload, "simplified")
     stats = torque_stats(tau, cycle.t)
-    diff = np.max(np.abs(tau_s - tau), axis=0) / np.max(np.abs(tau), axis=0) * 100.0
+    worst = np.max(np.abs(tau), axis=0)
+    gap = np.max(np.abs(tau_s - tau), axis=0)
+    diff = 100.0 * gap / np.where(worst > 0, worst, 1.0)  # a motor with no torque: 0 %
     masses = delta.masses
     k = masses.gear_ratio
     speed = np.max(np.abs(cycle.theta_d), axis=0)
     B = delta.B(cycle.theta[:: max(1, len(cycle.t) // 100)])
     load = np.max(np.diagonal(B, axis1=1, axis2=2), axis=0) - masses.armature
     reflected = masses.armature
-    ratio = load / reflected if reflected > 0 else np.full(3, math.inf)
+    ratio = load / reflected if reflected > 0 else None
     verdicts = []
+    met: list[bool] = []
     r = delta.ratings
     for label, need, have in (
         ("peak torque", stats.peak / k, r.peak_torque),
@@ -313,14 +342,15 @@ def size(delta: object, payload: float = 1.0, **cycle_options: object) -> DeltaS
     ):
         if have is None:
             continue
-        worst = float(np.max(need))
-        verdict = "ok" if worst <= have else "EXCEEDED"
+        needed = float(np.max(need))
+        met.append(needed <= have)
+        verdict = "ok" if met[-1] else "EXCEEDED"
         verdicts.append(
-            f"{label}: needs {worst:.4g}, motor gives {have:.4g} (motor side, SI units): {verdict}"
+            f"{label}: needs {needed:.4g}, motor gives {have:.4g} (motor side, SI units): {verdict}"
         )
     return DeltaSizing(
         cycle, tau, tau_s, diff, stats.peak, stats.rms, speed, stats.peak / k, stats.rms / k,
-        speed * k, reflected, load, ratio, verdicts,
+        speed * k, reflected, load, ratio, verdicts, all(met) if met else None,
     )  # fmt: skip
 
 
@@ -379,7 +409,7 @@ class GearChoice:
                 f"{o.motor_torque_rms.max():9.4g}  {o.motor_speed_peak.max() * 30 / math.pi:11.5g}"
                 f"  {o.inertia_ratio.min():10.3g}  {o.verdict}{mark}"
             )
-        if self.best is None and self.ratings.peak_torque is not None:
+        if self.best is None:  # every option exceeds some rating given
             lines.append("  no ratio fits this motor's ratings: choose a larger motor")
         return "\n".join(lines)
 
@@ -420,16 +450,17 @@ def gear_choice(
         raise InputError(f"ratios must be one or more finite numbers > 0, got {ratios!r}")
     I_m = delta.masses.rotor_inertia if rotor_inertia is None else rotor_inertia
     if not (isinstance(I_m, (int, float)) and math.isfinite(I_m) and I_m > 0):
-        raise InputError(f"rotor_inertia must be a finite number > 0 [kg m^2], got {I_m!r}")
+        raise InputError(f"rotor_inertia must be a finite number > 0 [kg m^2], got {plain(I_m)!r}")
     ratings = delta.ratings if ratings is None else ratings
     if not isinstance(ratings, MotorRatings):
         raise InputError(f"ratings must be a MotorRatings, got {type(ratings).__name__}")
-    if cycle is None:
-        cycle = plan_cycle(delta, **cycle_options)  # type: ignore[arg-type]
     bare = delta._of(
         delta.geometry, replace(delta.masses, rotor_inertia=0.0), delta.name, delta.source,
         delta.ratings,
     )  # fmt: skip
+    _refuse_massless(delta, bare.kinematic_only)
+    if cycle is None:
+        cycle = plan_cycle(delta, **cycle_options)  # type: ignore[arg-type]
     tau_L = _cycle_torques(bare, cycle, payload)
     acc = cycle.theta_dd
     B = bare.B(cycle.theta[:: max(1, len(cycle.t) // 100)])

@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pinmodel import control, trajectory
+from pinmodel.delta.params import plain
 from pinmodel.delta.sizing import DeltaCycle, plan_cycle
 from pinmodel.errors import InputError
 from pinmodel.simulate import SimulationResult, simulate
@@ -211,9 +212,9 @@ def _repeated(cycle: DeltaCycle, cycles: int) -> trajectory.SampledTrajectory:
 
 def _positive(value: object, name: str, unit: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(f"{name} must be a number {unit}, got {value!r}")
+        raise InputError(f"{name} must be a number {unit}, got {plain(value)!r}")
     if not (math.isfinite(value) and value > 0):
-        raise InputError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
+        raise InputError(f"{name} must be a finite number > 0 {unit}, got {plain(value)!r}")
     return float(value)
 
 
@@ -232,7 +233,8 @@ def _sensors(sensors: Sequence[tuple[int, int]]) -> list[tuple[int, int]]:
             isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in pair
         ):
             raise InputError(
-                f"each sensor must be (counts_per_rev, dac_bits) integers; got {pair!r}"
+                "each sensor must be (counts_per_rev, dac_bits) integers; got "
+                f"{plain(tuple(pair))!r}"
             )
         out.append((int(pair[0]), int(pair[1])))
     return out
@@ -290,7 +292,7 @@ def tracking_study(
     dt = _positive(dt, "dt", "[s]")
     bandwidth_hz = _positive(bandwidth_hz, "bandwidth_hz", "[Hz]")
     if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or cycles < 1:
-        raise InputError(f"cycles must be an integer >= 1, got {cycles!r}")
+        raise InputError(f"cycles must be an integer >= 1, got {plain(cycles)!r}")
     if encoder_on not in ENCODER_SIDES:
         raise InputError(
             f"encoder_on must be one of {', '.join(ENCODER_SIDES)}; got {encoder_on!r}"

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pinmodel.delta import kinematics as kin
-from pinmodel.delta.params import DeltaGeometry
+from pinmodel.delta.params import DeltaGeometry, plain
 from pinmodel.errors import InputError
 
 __all__ = ["Cylinder", "Workspace", "largest_cylinder", "usable", "workspace"]
@@ -89,7 +89,7 @@ def workspace(
 ) -> Workspace:
     """Sample the workspace on a grid of step ``spacing`` [m] (see :func:`usable`)."""
     if not (isinstance(spacing, (int, float)) and math.isfinite(spacing) and spacing > 0):
-        raise InputError(f"spacing must be a finite number > 0 [m], got {spacing!r}")
+        raise InputError(f"spacing must be a finite number > 0 [m], got {plain(spacing)!r}")
     reach, z_lo, z_hi = _extent(geo)
     x = np.arange(-reach, reach + spacing / 2, spacing)
     z = np.arange(z_lo, z_hi + spacing / 2, spacing)
@@ -196,7 +196,7 @@ def largest_cylinder(
     best = Cylinder(0.0, float(z[0]), float(z[0]))
     if height is not None:
         if not (math.isfinite(height) and height > 0):
-            raise InputError(f"height must be a finite number > 0 [m], got {height!r}")
+            raise InputError(f"height must be a finite number > 0 [m], got {plain(height)!r}")
         span = max(math.ceil(height / dz), 1)
         if span >= z.size:
             raise InputError(f"no cylinder of height {height} m fits the workspace")

@@ -8,7 +8,7 @@ the link row (1-based, as in the book) and the field.
 from __future__ import annotations
 
 import math
-import sys
+import tomllib
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
@@ -30,11 +30,6 @@ from pinmodel.dh.table import (
 )
 from pinmodel.errors import DHFileError, ModelError, NonPhysicalInertiaWarning
 from pinmodel.inertia import MassProperties, check_inertia, inertia_about_com
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - exercised on Python 3.10 only
-    import tomli as tomllib
 
 __all__ = ["load_dh", "loads_dh"]
 

@@ -28,8 +28,11 @@ builds it) is expressed in its DH frame: mass, centre of mass and inertia about 
 mass. Friction comes from ``<dynamics damping friction>`` (asymmetric Coulomb friction from
 ``<pinmodel><friction>``), limits from ``<limit>``, motors from
 the ``<pinmodel>`` extension (k_r and I_m when given, else the armature as I_m with k_r = 1).
-Meshes and visuals are not part of a DH table (:func:`pinmodel.urdf.dh_to_urdf` draws generated
-geometry for the result).
+Continuous joints (about any axis) become revolute rows in [-2 pi, 2 pi]. A ``<mimic>``
+joint on the chain is refused (a DH row is an independent joint variable: the table would
+free the follower); lock it. A locked joint's value must lie within its ``<limit>``.
+Meshes and visuals are not part of a DH table (:func:`pinmodel.urdf.dh_to_urdf` draws
+generated geometry for the result).
 """
 
 from __future__ import annotations
@@ -325,20 +328,83 @@ def _clean(name: str, what: str, notes: list[str]) -> str:
     return out
 
 
-def _motors(robot: Any) -> dict[str, tuple[float, float]]:
-    """(I_m, k_r) per joint from the URDF's <pinmodel><motor> elements, when both are given."""
+def _document(robot: Any) -> Any:
+    """The root element of the robot's URDF document, or None (a robot built without one)."""
     if robot.urdf is None:
-        return {}
+        return None
     from pinmodel.urdf.validate import _parse
 
-    root = _parse(robot.urdf, robot.source or robot.name)
-    out = {}
-    ext = root.find("pinmodel")
+    return _parse(robot.urdf, robot.source or robot.name)
+
+
+def _motors(root: Any) -> dict[str, tuple[float, float]]:
+    """(I_m, k_r) per joint from the URDF's <pinmodel><motor> elements, when both are given."""
+    out: dict[str, tuple[float, float]] = {}
+    ext = None if root is None else root.find("pinmodel")
     for motor in [] if ext is None else ext.findall("motor"):
         rotor, ratio = motor.get("rotor_inertia"), motor.get("gear_ratio")
         if motor.get("joint") and rotor is not None and ratio is not None:
             out[str(motor.get("joint"))] = (float(rotor), float(ratio))
     return out
+
+
+def _refuse_mimics(root: Any, joints: list[str], where: str) -> None:
+    """Refuse a <mimic> joint among ``joints`` (the chain's moving joints): a DH row is an
+    independent joint variable, so the table would silently free the follower."""
+    followers: dict[str, str] = {}
+    for element in [] if root is None else root.findall("joint"):
+        mimic, name = element.find("mimic"), element.get("name")
+        if mimic is not None and name in joints:
+            leader = mimic.get("joint")
+            multiplier = float(mimic.get("multiplier", 1.0))
+            offset = float(mimic.get("offset", 0.0))
+            followers[name] = (
+                f"joint {name!r} mimics joint {leader!r} "
+                f"(q_{name} = {multiplier:g} q_{leader} + {offset:g})"
+            )
+    if not followers:
+        return
+    them = "them" if len(followers) > 1 else "it"
+    values = ", ".join(f"{name!r}: VALUE" for name in followers)
+    options = " ".join(f"--lock {name}=VALUE" for name in followers)
+    raise ModelError(
+        f"{where}: {'; '.join(followers.values())}: <mimic> joints are not supported (a DH row "
+        f"is an independent joint: the table would free {them}); hold {them} with "
+        f"locked={{{values}}} (pinmodel urdf2dh: {options})"
+    )
+
+
+def _check_locks(root: Any, locked: dict[str, Any], where: str) -> None:
+    """Each locked value a finite number within its joint's URDF <limit> (a continuous joint
+    takes any angle); names the URDF does not have are left to the loader (did you mean)."""
+    limits = {}
+    for element in [] if root is None else root.findall("joint"):
+        limit = element.find("limit")
+        if element.get("type") in ("revolute", "prismatic") and limit is not None:
+            unit = "m" if element.get("type") == "prismatic" else "rad"
+            lo, hi = float(limit.get("lower", 0.0)), float(limit.get("upper", 0.0))
+            limits[element.get("name")] = (lo, hi, unit)
+    for name, value in locked.items():
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"{where}: locked value of joint {name!r} must be a number [rad or m]; "
+                f"got {value!r}"
+            ) from None
+        if not math.isfinite(number):
+            raise InputError(
+                f"{where}: locked value of joint {name!r} must be finite; got {value!r}"
+            )
+        if name not in limits:
+            continue
+        lo, hi, unit = limits[name]
+        slack = 1e-12 * max(1.0, abs(lo), abs(hi))  # rounding of a value given in degrees
+        if not lo - slack <= number <= hi + slack:
+            raise InputError(
+                f"{where}: cannot lock joint {name!r} at {number!r} {unit}: outside its limits; "
+                f"expected a value in [{lo!r}, {hi!r}] {unit} (its <limit lower upper>)"
+            )
 
 
 def _convert_robot(
@@ -365,7 +431,11 @@ def _convert_robot(
             f"{'them' if len(off) > 1 else 'it'} with locked={off} "
             f"(pinmodel urdf2dh: {' '.join(f'--lock {name}' for name in off)})"
         )
+    root = _document(robot)
     model = pin.Model(robot.model)
+    _refuse_mimics(
+        root, [model.names[j] for j in range(1, model.njoints)], robot.source or robot.name
+    )
     data = model.createData()
     q0 = pin.neutral(model)
     pin.forwardKinematics(model, data, q0)
@@ -380,7 +450,9 @@ def _convert_robot(
         prismatic = short.startswith("JointModelP")
         if not (prismatic or short.startswith("JointModelR")):
             raise ModelError(f"joint {name!r}: {short} is neither revolute nor prismatic")
-        col = pin.getJointJacobian(model, data, jid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        col = np.asarray(  # a one-joint model comes back as a vector
+            pin.getJointJacobian(model, data, jid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        ).reshape(6, model.nv)
         motion = col[:3, model.joints[jid].idx_v] if prismatic else col[3:, model.joints[jid].idx_v]
         lines.append(
             _Line(data.oMi[jid].translation.copy(), motion / np.linalg.norm(motion), prismatic)
@@ -395,7 +467,7 @@ def _convert_robot(
     else:
         frames = _modified_frames(lines, attached, ee_pose, notes)
         make, params = dh_modified, _params_modified
-    motors = _motors(robot)
+    motors = _motors(root)
     rows = []
     for i, jid in enumerate(joints):
         T_rel = np.asarray(np.linalg.solve(frames[i], frames[i + 1]), dtype=np.float64)
@@ -498,9 +570,12 @@ def convert(
             each (as :meth:`pinmodel.robot.Robot.from_urdf`).
 
     Raises:
-        ModelError: not a serial chain (the message names the joints to lock).
+        ModelError: not a serial chain (the message names the joints to lock), or a
+            ``<mimic>`` joint on the chain (named, with its leader; lock it).
+        InputError: a locked value that is not a finite number, or is outside its joint's
+            URDF ``<limit>`` (the message names the joint, the value and the limits).
         URDFError, NotFoundError: as for loading the robot (a zero axis is a URDFError naming
-            the joint).
+            the joint; an unknown locked joint a NotFoundError with the closest name).
     """
     from pinmodel.library import resolve_robot
     from pinmodel.robot import Robot
@@ -515,6 +590,7 @@ def convert(
         if robot.urdf is None:
             raise InputError("the robot has no URDF document to reload with ee/locked")
         doc = UrdfDocument(robot.urdf, robot.source, robot.urdf_path)
+        _check_locks(_document(robot), dict(locked or {}), robot.source or robot.name)
         held = {**robot.locked, **(locked or {})}
         with warnings.catch_warnings():  # warned when the robot was first loaded
             warnings.simplefilter("ignore", NonPhysicalInertiaWarning)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -195,8 +194,6 @@ def write_urdf(robot: Robot | str, path: str | Path, *, force: bool = False) -> 
         FileExistsPinmodelError: the file exists and ``force`` is false.
     """
     text = robot if isinstance(robot, str) else urdf_to_string(robot)
-    with atomic_output(path, force=force) as tmp, tmp.open("w", encoding="utf-8") as handle:
-        handle.write(text)
-        handle.flush()
-        os.fsync(handle.fileno())
+    with atomic_output(path, force=force) as tmp:
+        tmp.write_text(text, encoding="utf-8")
     return Path(path)

@@ -25,9 +25,9 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pinmodel._files import atomic_output
+from pinmodel._files import atomic_output, check_output
 from pinmodel._inputs import as_array
-from pinmodel.errors import FileExistsPinmodelError, InputError
+from pinmodel.errors import InputError
 from pinmodel.viewer._process import ServerProcess, ViewerServerError
 
 __all__: list[str] = []
@@ -358,9 +358,7 @@ class _Session:
     ) -> Path:
         """The viewers' ``export_html``: the animation is built (so every frame can be drawn)
         before anything is sent, and the page written through a temporary file."""
-        out = Path(path)
-        if out.exists() and not force:
-            raise FileExistsPinmodelError(f"{out} exists (use force=True / --force to overwrite)")
+        out = check_output(path, force)  # before the animation is built
         if (t is None) != (Q is None):
             raise InputError(f"export_html needs both t and {self._Q_NAME}, or neither")
         if not (math.isfinite(fps) and fps > 0):
