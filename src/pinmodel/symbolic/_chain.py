@@ -205,7 +205,7 @@ def parse_parameter(text: str, where: str) -> sympy.Expr:
         expr = _Sympy(text)(tree)
     except ExpressionError as exc:
         raise InputError(f"{where}: {exc}") from None
-    if expr.has(sympy.zoo, sympy.oo, -sympy.oo, sympy.nan):
+    if expr.has(sympy.zoo, sympy.nan):  # tan(pi/2), 0*tan(pi/2): the grammar makes no oo
         raise InputError(f"{where}: the expression is not finite ({expr})")
     return expr
 

@@ -94,8 +94,10 @@ def _plan(model: Any, what: str) -> _Plan:
             value = chain.back[chain.alg.ring.symbols[k]]
             if isinstance(value, sympy.Symbol) and value not in joint:  # a parameter symbol
                 params.append(str(value))
-            else:
+            else:  # cos psi_i, or the cosine of a symbolic angle: its symbols are parameters
                 temps.append((names[k], _floats(value)))
+                params += [str(x) for x in value.free_symbols if x not in joint]
+        params = list(dict.fromkeys(params))
         entries = [(r, c, p) for r, row in enumerate(polys) for c, p in enumerate(row) if p]
         return _Plan(len(polys), len(polys[0]), temps, entries, sorted(params), names)
     matrix = model.quantity(what)  # J_A; an unknown name is refused here, naming the quantities
