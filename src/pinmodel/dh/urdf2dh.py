@@ -198,10 +198,15 @@ def _meets(origin: FloatArray, x: FloatArray, line: _Line, tol: float = _EXACT) 
 def _valid_frame(T: FloatArray, z_line: _Line | None, x_meets: _Line | None) -> bool:
     """T's z runs along ``z_line`` (same direction, origin on it) and T's x axis meets
     ``x_meets`` at a right angle, both to rounding; None skips a condition."""
-    if z_line is not None and (
-        np.dot(T[:3, 2], z_line.direction) < 1.0 - _EXACT or not _on_line(T[:3, 3], z_line, _EXACT)
-    ):
-        return False
+    if z_line is not None:
+        z = T[:3, 2]
+        # the angle itself, |z x u| = sin: a cosine above 1 - 1e-12 lets 1.4e-6 rad through
+        same = (
+            float(np.dot(z, z_line.direction)) > 0.0
+            and float(np.linalg.norm(np.cross(z, z_line.direction))) < _EXACT
+        )
+        if not same or not _on_line(T[:3, 3], z_line, _EXACT):
+            return False
     return x_meets is None or _meets(T[:3, 3], T[:3, 0], x_meets)
 
 
