@@ -30,7 +30,7 @@ from pinmodel.cli import main  # noqa: E402
 from pinmodel.errors import InputError  # noqa: E402
 from pinmodel.robot import Robot  # noqa: E402
 from pinmodel.symbolic import derive  # noqa: E402
-from pinmodel.symbolic._chain import parse_parameter, table_values  # noqa: E402
+from pinmodel.symbolic._chain import parameter_names, parse_parameter, table_values  # noqa: E402
 from pinmodel.symbolic._names import symbol_name_problem  # noqa: E402
 
 PAYLOADS = [
@@ -185,8 +185,11 @@ def test_a_new_symbol_named_like_a_parameter_left_a_number_is_refused():
 # -- any accepted name gives code that compiles, runs and equals the facade ------------------
 
 _PARAMETERS = ("m1", "m2", "cx1", "cx2", "Fv1", "Fv2")
+# accepted names that are new symbols: not a parameter of the table (a new symbol named like
+# a parameter left a number is refused, see above)
+_TABLE_PARAMETERS = frozenset(parameter_names(pinmodel.load_dh("two_link_planar")))
 _names = st.text(string.ascii_letters + string.digits + "_", min_size=1, max_size=12).filter(
-    lambda s: symbol_name_problem(s) is None
+    lambda s: symbol_name_problem(s) is None and s not in _TABLE_PARAMETERS
 )
 _name_sets = st.lists(_names, min_size=len(_PARAMETERS), max_size=len(_PARAMETERS), unique=True)
 
