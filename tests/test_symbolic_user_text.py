@@ -208,7 +208,9 @@ _STATES = [
 ]
 
 
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=15, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(_name_sets)
 def test_any_accepted_name_gives_python_code_that_runs_and_equals_the_facade(names):
     table, model, kwargs = _model_and_values(names)
@@ -229,7 +231,9 @@ def test_any_accepted_name_gives_python_code_that_runs_and_equals_the_facade(nam
 
 
 @pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler")
-@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(_name_sets)
 def test_any_accepted_name_gives_c_code_that_compiles_and_equals_the_facade(names):
     import tempfile
