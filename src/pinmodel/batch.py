@@ -53,6 +53,7 @@ from numpy.typing import ArrayLike, NDArray
 from pinmodel import control as _control
 from pinmodel._inputs import flag
 from pinmodel.errors import InputError, ModelError
+from pinmodel.robot import _rows  # a parallel call's (n, R) as (R, n), also for n = 1
 from pinmodel.simulate import (
     MAX_RESULT_BYTES,
     SimulationResult,
@@ -346,12 +347,12 @@ class _Models:
         for pool, idx in self.groups:
             if idx is None:
                 tau = pin.rneaInParallel(self.threads, pool, self.config(Q).T, QD.T, QDD.T)
-                out[:] = np.reshape(tau, (self.n, -1)).T  # n = 1: Pinocchio gives (R,)
+                out[:] = _rows(tau, Q.shape[0], self.n)
             else:
                 tau = pin.rneaInParallel(
                     self.threads, pool, self.config(Q[idx]).T, QD[idx].T, QDD[idx].T
                 )
-                out[idx] = np.reshape(tau, (self.n, -1)).T
+                out[idx] = _rows(tau, idx.shape[0], self.n)
         return out
 
     def g(self, Q: FloatArray) -> FloatArray:

@@ -412,19 +412,14 @@ def check_controller(controller: Any, n: int, name: str = "controller") -> None:
             f"{name} must be callable as controller(t, q, qd, q_d, qd_d, qdd_d) -> tau, with "
             f"reset(dt) (see pinmodel.control.Controller); got {type(controller).__name__}"
         )
-    k = getattr(controller, "n", n)
-    model = getattr(controller, "robot", None)
-    k = getattr(model, "n", k)
-    if k != n:
-        of = f" (a model of {model.name})" if model is not None else ""
-        raise InputError(f"{name} is for {k} joints{of}, but the plant has {n}")
     ff = getattr(controller, "feedforward", None) if isinstance(controller, control.PID) else None
-    model = getattr(ff, "robot", None)
-    k = getattr(model, "n", getattr(ff, "n", n))
-    if k != n:
-        of = f" (a model of {model.name})" if model is not None else ""
-        raise InputError(f"the PID feed-forward of the {name} is for {k} joints{of}, but the "
-                         f"plant has {n}")  # fmt: skip
+    for part, what in ((controller, name), (ff, f"PID feed-forward of the {name}")):
+        model = getattr(part, "robot", None)  # a model-based law knows its robot
+        k = getattr(model, "n", getattr(part, "n", n))
+        if k != n:
+            of = f" (a model of {model.name})" if model is not None else ""
+            the = "the " if part is ff else ""
+            raise InputError(f"{the}{what} is for {k} joints{of}, but the plant has {n}")
 
 
 def check_actuator(actuator: Any, n: int, name: str = "actuator") -> None:
